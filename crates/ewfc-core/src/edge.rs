@@ -1,0 +1,190 @@
+//! The edge law: the csch² edge weight (eq. 12), the equilibrium distance of an edge
+//! (eqs. 13/16) and its exact inverse.
+//!
+//! With `s = sqrt(k)` and `t = sqrt(k + 1)`,
+//! `acsch(sqrt k) = asinh(1/s) = log1p((1 + s + t) / (s (s + t)))`, an identity obtained
+//! from `asinh x = log1p(x + x² / (1 + sqrt(1 + x²)))` at `x = 1/s`. That form has no
+//! cancellation for small or large `k` (a few ulp over `k` in `[1e-8, 1e8]`, checked
+//! against mpmath in `tests/test_edge_law.py`) and avoids the `hypot` inside `f64::asinh`,
+//! which makes it several times faster (see `BENCHMARKS.md`).
+
+use crate::error::{require_positive, Error, Result};
+
+/// Cap on the repulsive term `(1/k) csch²((d - δ)/k)` of eq. (12).
+///
+/// csch² is singular at `d = δ`. The weight evaluates the term exactly while it is
+/// below this cap and returns the capped value (flagging it) when it is above, when
+/// `d <= δ` (the barrier was crossed, only possible with a finite time step) and when
+/// `d` is not a number. Hence `w` always lies in `[α (1 - REPULSION_CAP), α]`: the
+/// floor is `-1e8 α` and the ceiling `α`. For `k = 1` the cap takes over only
+/// `1e-4 · sqrt(k)` m = 0.1 mm before the barrier.
+pub const REPULSION_CAP: f64 = 1.0e8;
+
+/// `asinh(1/sqrt(k))` for `k > 0`, in the cancellation-free log1p form above.
+#[inline]
+pub fn acsch_sqrt(k: f64) -> f64 {
+    let s = k.sqrt();
+    let t = (k + 1.0).sqrt();
+    ((1.0 + s + t) / (s * (s + t))).ln_1p()
+}
+
+/// Equilibrium distance of an edge with gain `k` (eqs. 13/16):
+/// `d(k) = δ + k acsch(sqrt k)`. Strictly increasing and concave in `k`, from `δ` at
+/// `k → 0` to about `δ + sqrt(k)` for large `k`. The caller guarantees `k > 0`.
+#[inline]
+pub fn equilibrium_distance(k: f64, delta: f64) -> f64 {
+    delta + k * acsch_sqrt(k)
+}
+
+/// Derivative `d'(k) = acsch(sqrt k) - 1 / (2 sqrt(k + 1))` of [`equilibrium_distance`].
+#[inline]
+pub fn equilibrium_distance_slope(k: f64) -> f64 {
+    acsch_sqrt(k) - 0.5 / (k + 1.0).sqrt()
+}
+
+/// Most Newton steps [`gain_for_distance`] takes; it needs fewer than 10 in practice.
+const NEWTON_MAX_STEPS: usize = 60;
+
+/// Exact inverse of eq. (16): the unique `k > 0` with `d(k) = d_star`.
+///
+/// The root lies in `[(d* - δ)², (d* - δ)² + 1/3]` because
+/// `√k - 1/(6√k) <= k acsch(√k) <= √k`. Since `d` is increasing and concave, Newton's
+/// method started at the left end never overshoots and rises monotonically to the root;
+/// it stops when a step no longer changes `k` by more than a few ulp.
+pub fn gain_for_distance(d_star: f64, delta: f64) -> Result<f64> {
+    require_positive("delta", delta)?;
+    require_positive("desired distance", d_star)?;
+    if d_star <= delta {
+        return Err(Error::invalid(
+            "desired distance",
+            format!("must exceed delta = {delta} (no gain reaches it), got {d_star}"),
+        ));
+    }
+    let gap = d_star - delta;
+    let mut k = gap * gap;
+    for _ in 0..NEWTON_MAX_STEPS {
+        let residual = k * acsch_sqrt(k) - gap;
+        let step = residual / equilibrium_distance_slope(k);
+        let next = k - step;
+        if !(next > 0.0 && next.is_finite()) {
+            break;
+        }
+        // Tangents of a concave function lie above it: steps are never negative in exact
+        // arithmetic, so a non-positive step means rounding has taken over.
+        if step >= 0.0 || step.abs() <= 4.0 * f64::EPSILON * k {
+            return Ok(if step < 0.0 { next } else { k });
+        }
+        k = next;
+    }
+    Err(Error::numerical(
+        format!("exact inverse of d(k) = {d_star} with delta = {delta}"),
+        format!("Newton's method did not settle (last k = {k})"),
+    ))
+}
+
+/// An evaluated edge weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Weight {
+    /// `w_ij` of eq. (12), always finite.
+    pub value: f64,
+    /// True when [`REPULSION_CAP`] replaced the exact repulsive term.
+    pub clamped: bool,
+}
+
+/// `csch²(u)` for `u > 0`, as `4e / (1 - e)²` with `e = exp(-2u)`: no overflow far
+/// away (it underflows to 0), and `expm1` keeps `1 - e` exact near the barrier.
+#[inline]
+fn csch2(u: f64) -> f64 {
+    let e = (-2.0 * u).exp();
+    let one_minus_e = if u > 0.35 { 1.0 - e } else { -(-2.0 * u).exp_m1() };
+    4.0 * e / (one_minus_e * one_minus_e)
+}
+
+/// Edge weight of eq. (12): `w = α (1 - (1/k) csch²((d - δ)/k))` at distance `d`.
+///
+/// Repulsive (negative) near the barrier `d = δ`, zero at `d(k)`, tending to `α` far
+/// away. The repulsive term is capped at [`REPULSION_CAP`] (see there), so the value is
+/// never infinite or NaN. The caller guarantees `k > 0`, `α > 0`, `δ > 0`.
+#[inline]
+pub fn weight(d: f64, k: f64, alpha: f64, delta: f64) -> Weight {
+    let u = (d - delta) / k;
+    if !(u > 0.0) {
+        return Weight { value: alpha * (1.0 - REPULSION_CAP), clamped: true };
+    }
+    let term = csch2(u) / k;
+    if term > REPULSION_CAP {
+        Weight { value: alpha * (1.0 - REPULSION_CAP), clamped: true }
+    } else {
+        Weight { value: alpha * (1.0 - term), clamped: false }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Independent reference: the textbook definitions through std's asinh and sinh.
+    fn d_reference(k: f64, delta: f64) -> f64 {
+        delta + k * (1.0 / k.sqrt()).asinh()
+    }
+
+    #[test]
+    fn log1p_form_matches_std_asinh() {
+        for p in -80..=80 {
+            let k = 10f64.powf(p as f64 / 10.0);
+            let (a, b) = (equilibrium_distance(k, 0.1), d_reference(k, 0.1));
+            assert!((a - b).abs() <= 8.0 * f64::EPSILON * b, "k={k}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn slope_matches_central_difference() {
+        for &k in &[1e-4, 0.01, 0.3, 1.0, 4.0, 100.0, 1e4] {
+            let h = 1e-6 * k;
+            let fd = (equilibrium_distance(k + h, 0.0) - equilibrium_distance(k - h, 0.0)) / (2.0 * h);
+            assert!((fd - equilibrium_distance_slope(k)).abs() < 1e-6 * fd.abs().max(1.0), "k={k}");
+        }
+    }
+
+    #[test]
+    fn inverse_round_trips() {
+        for p in -60..=60 {
+            let k = 10f64.powf(p as f64 / 10.0);
+            let back = gain_for_distance(equilibrium_distance(k, 0.15), 0.15).unwrap();
+            assert!((back - k).abs() <= 1e-12 * k, "k={k} back={back}");
+        }
+    }
+
+    #[test]
+    fn weight_vanishes_at_equilibrium_and_is_bounded() {
+        for &k in &[1e-6, 1e-4, 1e-3, 0.5, 1.0, 4.18, 1e3, 1e6] {
+            let d = equilibrium_distance(k, 0.15);
+            let w = weight(d, k, 0.05, 0.15);
+            // Rounding d to an f64 moves u = (d - δ)/k by ulp(d)/k, and csch² has
+            // relative slope 2 coth(u) (≈ 2 at equilibrium for small k): that bounds
+            // how close to zero any evaluation at the rounded d can be. It is below
+            // 1e-12 α for k >= 1e-4 with δ = 0.15.
+            let u = (d - 0.15) / k;
+            let conditioning = 2.0 / u.tanh() * (f64::EPSILON * d) / k;
+            let bound = (1e-12f64).max(4.0 * conditioning) * 0.05;
+            assert!(w.value.abs() <= bound, "k={k}: w={} bound={bound}", w.value);
+            if k >= 1e-4 {
+                assert!(w.value.abs() <= 1e-12 * 0.05, "k={k}: w={}", w.value);
+            }
+            assert!(!w.clamped);
+        }
+        for &d in &[0.15, 0.1, -1.0, f64::NAN, 0.15 + 1e-12] {
+            let w = weight(d, 1.0, 0.05, 0.15);
+            assert!(w.clamped && w.value.is_finite() && w.value == 0.05 * (1.0 - REPULSION_CAP));
+        }
+        let far = weight(1e6, 1.0, 0.05, 0.15);
+        assert_eq!(far.value, 0.05);
+    }
+
+    #[test]
+    fn inverse_rejects_unreachable_distances() {
+        assert!(gain_for_distance(0.1, 0.15).unwrap_err().to_string().contains("must exceed delta"));
+        assert!(gain_for_distance(1.0, 0.0).unwrap_err().to_string().contains("delta"));
+        assert!(gain_for_distance(f64::NAN, 0.1).is_err());
+    }
+}

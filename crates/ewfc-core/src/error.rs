@@ -1,0 +1,72 @@
+//! The core's one error type.
+//!
+//! Every failure names *what* went wrong, *which* input field caused it and *why*, so
+//! that the bindings can pass the message to users unchanged (for example
+//! `formation.delta: must be > 0, got -0.1`).
+
+use thiserror::Error;
+
+/// Result alias used throughout the core.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// All errors the core can return.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Error {
+    /// A user-supplied value is out of its domain.
+    #[error("{field}: {reason}")]
+    InvalidInput {
+        /// Dotted path of the offending input, e.g. `formation.delta` or `graph.edges[3]`.
+        field: String,
+        /// Why it was rejected, including the value found.
+        reason: String,
+    },
+    /// A computation left the finite numbers or failed to converge.
+    #[error("numerical error in {context}: {reason}")]
+    Numerical {
+        /// Where it happened (e.g. `exact inverse of edge (0, 1)` or `simulation at t = 3.2 s`).
+        context: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// A long computation was stopped by its caller (e.g. Ctrl-C in Python).
+    #[error("interrupted after {completed} of {total} {unit}")]
+    Interrupted {
+        /// Units of work completed before the stop.
+        completed: usize,
+        /// Units of work requested.
+        total: usize,
+        /// What a unit is (`generations`, `steps`, ...).
+        unit: &'static str,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidInput`].
+    pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::InvalidInput { field: field.into(), reason: reason.into() }
+    }
+
+    /// Shorthand for [`Error::Numerical`].
+    pub fn numerical(context: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Numerical { context: context.into(), reason: reason.into() }
+    }
+}
+
+/// Checks that `value` is finite, naming `field` otherwise.
+pub fn require_finite(field: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::invalid(field, format!("must be a finite number, got {value}")))
+    }
+}
+
+/// Checks that `value` is finite and strictly positive, naming `field` otherwise.
+pub fn require_positive(field: &str, value: f64) -> Result<f64> {
+    require_finite(field, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::invalid(field, format!("must be > 0, got {value}")))
+    }
+}

@@ -1,0 +1,23 @@
+//! ewfc-core: edge-weighted consensus formation control of differential-drive robots
+//! (Hernandez-Barragan et al., Mathematics 11 (2023) 3633), the whole science in pure
+//! Rust. Equation numbers in the docs are the paper's.
+//!
+//! A formation goes in ([`Formation`]), gains come out ([`tune_exact`], [`tune_mmde`]).
+
+pub mod edge;
+pub mod error;
+pub mod formation;
+pub mod graph;
+pub mod presets;
+pub mod rng;
+pub mod tune;
+
+pub use edge::{equilibrium_distance, gain_for_distance, weight, Weight, REPULSION_CAP};
+pub use error::{Error, Result};
+pub use formation::Formation;
+pub use graph::Graph;
+pub use presets::{Preset, PRESETS};
+pub use tune::exact::tune_exact;
+pub use tune::mmde::{default_bounds, tune_mmde, Comparison, MmdeOptions, Selection};
+pub use tune::objective::objective;
+pub use tune::{Method, Termination, TuneResult};

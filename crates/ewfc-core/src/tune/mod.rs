@@ -1,0 +1,79 @@
+//! Gain tuning: pick `k_ij` so that every edge's equilibrium distance (eq. 16) matches the
+//! drawn formation (eq. 17), by minimising eq. (18).
+//!
+//! Two methods: [`exact`] inverts `d(k)` edge by edge (the objective is separable, which
+//! the paper does not use), and [`mmde`] is the paper's multi-strategy mutation
+//! differential evolution (Algorithm 1).
+
+pub mod exact;
+pub mod mmde;
+pub mod objective;
+
+/// How a set of gains was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Per-edge exact inverse of eq. (16).
+    Exact,
+    /// Algorithm 1 of the paper.
+    Mmde,
+}
+
+impl Method {
+    /// Lower-case name used in files and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Exact => "exact",
+            Method::Mmde => "mmde",
+        }
+    }
+}
+
+/// Why a tuning run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Termination {
+    /// Every edge was inverted to machine precision.
+    Solved,
+    /// All `G` generations ran (the paper's only stopping rule).
+    GenerationLimit,
+    /// `f_best` fell to the requested target before `G` generations.
+    TargetReached,
+}
+
+impl Termination {
+    /// Human-readable reason.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Termination::Solved => "solved exactly: every edge inverted to machine precision",
+            Termination::GenerationLimit => "generation limit reached",
+            Termination::TargetReached => "f_best reached the target",
+        }
+    }
+}
+
+/// Result of a tuning run (modelled on scipy's `OptimizeResult`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneResult {
+    /// Gains, one per edge, in the order of `edges`.
+    pub k: Vec<f64>,
+    /// The edges the gains belong to.
+    pub edges: Vec<(usize, usize)>,
+    /// Objective (eq. 18) at `k`.
+    pub f_best: f64,
+    /// Best objective of the population after each generation; entry 0 is the initial
+    /// population (empty for `exact`).
+    pub history_best: Vec<f64>,
+    /// Mean objective of the population, same indexing as `history_best`.
+    pub history_mean: Vec<f64>,
+    /// Objective evaluations (`N_p (G + 1)` for a full MMDE run).
+    pub nfev: usize,
+    /// Generations run.
+    pub generations: usize,
+    /// Seed used (MMDE only).
+    pub seed: Option<u64>,
+    /// Method used.
+    pub method: Method,
+    /// Why the run stopped.
+    pub termination: Termination,
+    /// Bounds `[k_min, k_max]` of eqs. (23)/(24) used (MMDE only).
+    pub bounds: Option<(f64, f64)>,
+}
