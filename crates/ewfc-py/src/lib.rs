@@ -1,1 +1,26 @@
-//! placeholder
+//! `ewfc._core`: thin PyO3 bindings of `ewfc-core`.
+//!
+//! Each function converts its NumPy/Python inputs, checks shapes, calls the core with
+//! the GIL released (see [`guard::detached`]), and maps core errors to Python exceptions
+//! (see [`errors`]). No numerics live here.
+
+mod convert;
+mod edge_law;
+mod errors;
+mod formation;
+mod guard;
+mod presets;
+mod tuning;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    edge_law::register(m)?;
+    formation::register(m)?;
+    tuning::register(m)?;
+    presets::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,79 @@
+//! The edge law, vectorised over NumPy arrays: d(k) (eqs. 13/16), its exact inverse,
+//! and the edge weight (eq. 12).
+
+use crate::convert;
+use crate::errors::{input, to_py};
+use ewfc_core::error::require_positive;
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
+use pyo3::prelude::*;
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("REPULSION_CAP", ewfc_core::REPULSION_CAP)?;
+    m.add_function(wrap_pyfunction!(equilibrium_distance, m)?)?;
+    m.add_function(wrap_pyfunction!(gain_for_distance, m)?)?;
+    m.add_function(wrap_pyfunction!(edge_weight, m)?)?;
+    Ok(())
+}
+
+fn positive_all(py: Python<'_>, field: &str, values: &[f64]) -> PyResult<()> {
+    for (i, &v) in values.iter().enumerate() {
+        require_positive(&format!("{field}[{i}]"), v).map_err(|e| to_py(py, e))?;
+    }
+    Ok(())
+}
+
+/// d(k) = delta + k acsch(sqrt k) for each gain (all > 0).
+#[pyfunction]
+fn equilibrium_distance<'py>(
+    py: Python<'py>,
+    k: PyArrayLike1<'py, f64, AllowTypeChange>,
+    delta: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let k = convert::vector(&k);
+    require_positive("delta", delta).map_err(|e| to_py(py, e))?;
+    positive_all(py, "k", &k)?;
+    let d: Vec<f64> = k.iter().map(|&ke| ewfc_core::equilibrium_distance(ke, delta)).collect();
+    Ok(PyArray1::from_vec(py, d))
+}
+
+/// The unique gain k with d(k) = d_star, for each desired distance (> delta).
+#[pyfunction]
+fn gain_for_distance<'py>(
+    py: Python<'py>,
+    d_star: PyArrayLike1<'py, f64, AllowTypeChange>,
+    delta: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let d = convert::vector(&d_star);
+    let mut k = Vec::with_capacity(d.len());
+    for (i, &di) in d.iter().enumerate() {
+        k.push(ewfc_core::gain_for_distance(di, delta).map_err(|e| match e {
+            ewfc_core::Error::InvalidInput { field, reason } if field == "desired distance" => {
+                input(py, &format!("d_star[{i}]"), reason)
+            }
+            other => to_py(py, other),
+        })?);
+    }
+    Ok(PyArray1::from_vec(py, k))
+}
+
+/// Edge weights w(d; k, alpha, delta) (eq. 12) and whether the repulsion cap was hit.
+#[pyfunction]
+fn edge_weight<'py>(
+    py: Python<'py>,
+    d: PyArrayLike1<'py, f64, AllowTypeChange>,
+    k: f64,
+    alpha: f64,
+    delta: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)> {
+    for (field, v) in [("k", k), ("alpha", alpha), ("delta", delta)] {
+        require_positive(field, v).map_err(|e| to_py(py, e))?;
+    }
+    let (w, clamped): (Vec<f64>, Vec<bool>) = convert::vector(&d)
+        .iter()
+        .map(|&di| {
+            let w = ewfc_core::weight(di, k, alpha, delta);
+            (w.value, w.clamped)
+        })
+        .unzip();
+    Ok((PyArray1::from_vec(py, w), PyArray1::from_vec(py, clamped)))
+}

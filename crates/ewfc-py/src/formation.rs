@@ -1,0 +1,166 @@
+//! `Formation`: biases, graph, delta and alpha, validated by the core (eqs. 12, 17).
+
+use crate::convert;
+use crate::errors::{input, to_py};
+use ewfc_core::{Formation, Graph};
+use nalgebra::DMatrix;
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyString;
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyFormation>()?;
+    m.add_function(wrap_pyfunction!(topology_edges, m)?)?;
+    Ok(())
+}
+
+/// Edge list of a named topology on `n` robots (`complete`, `ring`, `path`, `star`).
+pub fn named_graph(py: Python<'_>, name: &str, n: usize) -> PyResult<Graph> {
+    let graph = match name {
+        "complete" => Graph::complete(n),
+        "ring" => Graph::ring(n),
+        "path" => Graph::path(n),
+        "star" => Graph::star(n, 0),
+        other => {
+            return Err(input(
+                py,
+                "formation.topology",
+                format!("unknown topology {other:?}; choose complete, ring, path or star, or give an edge list"),
+            ))
+        }
+    };
+    graph.map_err(|e| to_py(py, e))
+}
+
+/// `(M, 2)` int64 array of the edges of a named topology.
+#[pyfunction]
+fn topology_edges<'py>(py: Python<'py>, name: &str, n: usize) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    edges_array(py, named_graph(py, name, n)?.edges())
+}
+
+pub fn edges_array<'py>(py: Python<'py>, edges: &[(usize, usize)]) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    let flat: Vec<i64> = edges.iter().flat_map(|&(i, j)| [i as i64, j as i64]).collect();
+    PyArray1::from_vec(py, flat).reshape([edges.len(), 2])
+}
+
+fn matrix_array<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = m.transpose().iter().copied().collect();
+    PyArray1::from_vec(py, flat).reshape([m.nrows(), m.ncols()])
+}
+
+/// `alpha` given as one number or one per edge.
+fn alpha_values(py: Python<'_>, alpha: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(a) = alpha.extract::<f64>() {
+        return Ok(vec![a]);
+    }
+    let array: PyArrayLike1<'_, f64, AllowTypeChange> =
+        alpha.extract().map_err(|_| input(py, "formation.alpha", "must be a number or a 1-D array with one value per edge"))?;
+    Ok(convert::vector(&array))
+}
+
+/// A formation drawn as one point per robot (robots are 0-based).
+///
+/// `edges` is a topology name (`"complete"`, `"ring"`, `"path"`, `"star"`) or an
+/// `(M, 2)` array of robot index pairs; `alpha` one number or one per edge.
+#[pyclass(module = "ewfc._core", name = "Formation", frozen)]
+pub struct PyFormation {
+    pub inner: Formation,
+}
+
+#[pymethods]
+impl PyFormation {
+    #[new]
+    #[pyo3(signature = (biases, edges = None, delta = 0.15, alpha = None))]
+    fn new(
+        py: Python<'_>,
+        biases: PyArrayLike2<'_, f64, AllowTypeChange>,
+        edges: Option<&Bound<'_, PyAny>>,
+        delta: f64,
+        alpha: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let points = convert::points(py, "formation.biases", &biases)?;
+        let graph = match edges {
+            None => named_graph(py, "complete", points.len())?,
+            Some(e) if e.is_instance_of::<PyString>() => named_graph(py, &e.extract::<String>()?, points.len())?,
+            Some(e) => Graph::new(points.len(), convert::edges(py, "formation.edges", e)?).map_err(|err| to_py(py, err))?,
+        };
+        let alpha = match alpha {
+            None => vec![ewfc_core::presets::PAPER_ALPHA],
+            Some(a) => alpha_values(py, a)?,
+        };
+        let inner = Formation::new(points, graph, delta, &alpha).map_err(|e| to_py(py, e))?;
+        Ok(PyFormation { inner })
+    }
+
+    /// Number of robots N.
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.graph().n()
+    }
+
+    /// Number of edges M.
+    #[getter]
+    fn m(&self) -> usize {
+        self.inner.graph().m()
+    }
+
+    /// Biases h_i, shape (N, 2).
+    #[getter]
+    fn biases<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let flat: Vec<f64> = self.inner.biases().iter().flat_map(|h| [h.x, h.y]).collect();
+        PyArray1::from_vec(py, flat).reshape([self.n(), 2])
+    }
+
+    /// Edges, shape (M, 2), int64.
+    #[getter]
+    fn edges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        edges_array(py, self.inner.graph().edges())
+    }
+
+    /// Safety distance delta (m).
+    #[getter]
+    fn delta(&self) -> f64 {
+        self.inner.delta()
+    }
+
+    /// alpha_ij, one per edge.
+    #[getter]
+    fn alpha<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.alpha())
+    }
+
+    /// Desired distances d*_ij = ||h_i - h_j|| (eq. 17), one per edge.
+    #[getter]
+    fn desired_distances<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.desired_distances())
+    }
+
+    /// Objective of eq. (18) for gains `k` (one per edge, all > 0).
+    fn objective(&self, py: Python<'_>, k: PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<f64> {
+        ewfc_core::objective(&self.inner, &convert::vector(&k)).map_err(|e| to_py(py, e))
+    }
+
+    /// Signed incidence matrix (eq. 7), shape (N, M).
+    fn incidence<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        matrix_array(py, &self.inner.graph().incidence())
+    }
+
+    /// Laplacian (eq. 6), or the weighted Laplacian (eq. 10) for one weight per edge.
+    #[pyo3(signature = (weights = None))]
+    fn laplacian<'py>(
+        &self,
+        py: Python<'py>,
+        weights: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let graph = self.inner.graph();
+        let lap = match weights {
+            None => graph.laplacian(),
+            Some(w) => graph.weighted_laplacian(&convert::vector(&w)).map_err(|e| to_py(py, e))?,
+        };
+        matrix_array(py, &lap)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Formation(n={}, m={}, delta={})", self.n(), self.m(), self.inner.delta())
+    }
+}

@@ -1,0 +1,115 @@
+# Hand-written stubs of the Rust extension module (crates/ewfc-py); checked against the
+# built module by mypy.stubtest in tests/test_stubs.py.
+from typing import Any, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "InputError",
+    "NumericalError",
+    "REPULSION_CAP",
+    "Formation",
+    "TuneResult",
+    "__version__",
+    "edge_weight",
+    "equilibrium_distance",
+    "gain_for_distance",
+    "preset_data",
+    "preset_names",
+    "topology_edges",
+    "tune_exact",
+    "tune_mmde",
+]
+
+__version__: str
+REPULSION_CAP: float
+
+class InputError(ValueError):
+    field: str
+    reason: str
+
+class NumericalError(ValueError):
+    context: str
+    reason: str
+
+@final
+class Formation:
+    def __new__(
+        cls,
+        biases: ArrayLike,
+        edges: str | ArrayLike | None = None,
+        delta: float = 0.15,
+        alpha: float | ArrayLike | None = None,
+    ) -> Formation: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def m(self) -> int: ...
+    @property
+    def biases(self) -> NDArray[np.float64]: ...
+    @property
+    def edges(self) -> NDArray[np.int64]: ...
+    @property
+    def delta(self) -> float: ...
+    @property
+    def alpha(self) -> NDArray[np.float64]: ...
+    @property
+    def desired_distances(self) -> NDArray[np.float64]: ...
+    def objective(self, k: ArrayLike) -> float: ...
+    def incidence(self) -> NDArray[np.float64]: ...
+    def laplacian(self, weights: ArrayLike | None = None) -> NDArray[np.float64]: ...
+
+@final
+class TuneResult:
+    @property
+    def k(self) -> NDArray[np.float64]: ...
+    @property
+    def edges(self) -> NDArray[np.int64]: ...
+    @property
+    def f_best(self) -> float: ...
+    @property
+    def history_best(self) -> NDArray[np.float64]: ...
+    @property
+    def history_mean(self) -> NDArray[np.float64]: ...
+    @property
+    def nfev(self) -> int: ...
+    @property
+    def generations(self) -> int: ...
+    @property
+    def seed(self) -> int | None: ...
+    @property
+    def method(self) -> str: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def bounds(self) -> tuple[float, float] | None: ...
+    @property
+    def x(self) -> NDArray[np.float64]: ...
+    @property
+    def fun(self) -> float: ...
+    @property
+    def nit(self) -> int: ...
+
+def topology_edges(name: str, n: int) -> NDArray[np.int64]: ...
+def equilibrium_distance(k: ArrayLike, delta: float) -> NDArray[np.float64]: ...
+def gain_for_distance(d_star: ArrayLike, delta: float) -> NDArray[np.float64]: ...
+def edge_weight(
+    d: ArrayLike, k: float, alpha: float, delta: float
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]: ...
+def tune_exact(formation: Formation) -> TuneResult: ...
+def tune_mmde(
+    formation: Formation,
+    *,
+    generations: int = 150,
+    population: int = 30,
+    F: float = 0.5,
+    CR: float = 0.5,
+    bounds: tuple[float, float] | None = None,
+    seed: int = 0,
+    selection: str = "in_place",
+    comparison: str = "strict",
+    target: float | None = None,
+) -> TuneResult: ...
+def preset_names() -> list[str]: ...
+def preset_data(name: str) -> dict[str, Any]: ...

@@ -1,0 +1,62 @@
+"""Gain tuning front end: ``tune(formation, method, **options)``.
+
+``exact`` inverts the equilibrium distance d(k) (eqs. 13/16) edge by edge, which
+minimises eq. (18) to machine precision because the objective is separable. ``mmde`` is
+the paper's Algorithm 1 (eqs. 20-24); its options and defaults are section 6's.
+"""
+
+from __future__ import annotations
+
+import secrets
+from typing import Any
+
+from ewfc._core import Formation, InputError, TuneResult, tune_exact, tune_mmde
+
+#: Options of ``method="mmde"`` with the paper's values (section 6). ``bounds`` None
+#: picks ``[1e-3, 2 max((d* - delta)^2 + 1/3)]``, which always holds the optimum;
+#: ``seed`` None draws a fresh one, reported in the result.
+MMDE_DEFAULTS: dict[str, Any] = {
+    "generations": 150,
+    "population": 30,
+    "F": 0.5,
+    "CR": 0.5,
+    "bounds": None,
+    "seed": None,
+    "selection": "in_place",
+    "comparison": "strict",
+    "target": None,
+}
+
+METHODS = ("exact", "mmde")
+
+
+def tune(formation: Formation, method: str = "exact", **options: Any) -> TuneResult:
+    """Gains k_ij, one per edge of ``formation``, that realise its desired distances.
+
+    ``method`` is ``"exact"`` (default) or ``"mmde"``; options of ``mmde`` are listed in
+    :data:`MMDE_DEFAULTS`. Bad values raise :class:`ewfc.InputError` naming the field.
+    """
+    if not isinstance(formation, Formation):
+        raise InputError(f"formation: must be an ewfc.Formation, got {type(formation).__name__}")
+    if method == "exact":
+        if options:
+            names = ", ".join(sorted(options))
+            raise InputError(f"tuning: options {names} only apply to method='mmde'")
+        return tune_exact(formation)
+    if method == "mmde":
+        unknown = sorted(set(options) - set(MMDE_DEFAULTS))
+        if unknown:
+            known = ", ".join(MMDE_DEFAULTS)
+            raise InputError(f"tuning.{unknown[0]}: unknown option (known: {known})")
+        settings = {**MMDE_DEFAULTS, **options}
+        if settings["seed"] is None:
+            settings["seed"] = secrets.randbits(63)
+        if settings["bounds"] is not None:
+            settings["bounds"] = tuple(float(b) for b in settings["bounds"])
+            if len(settings["bounds"]) != 2:
+                raise InputError("tuning.bounds: must be a pair (k_min, k_max)")
+        seed = settings["seed"]
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
+            raise InputError(f"tuning.seed: must be an integer in [0, 2**64), got {seed!r}")
+        return tune_mmde(formation, **settings)
+    raise InputError(f"tuning.method: must be one of {', '.join(METHODS)}, got {method!r}")
