@@ -4,19 +4,28 @@
 //!
 //! A formation goes in ([`Formation`]), gains come out ([`tune_exact`], [`tune_mmde`]).
 
+pub mod control;
 pub mod edge;
 pub mod error;
 pub mod formation;
 pub mod graph;
 pub mod presets;
 pub mod rng;
+pub mod robot;
+pub mod sim;
 pub mod tune;
 
+pub use control::{control, Command, Controller};
 pub use edge::{equilibrium_distance, gain_for_distance, weight, Weight, REPULSION_CAP};
 pub use error::{Error, Result};
 pub use formation::Formation;
 pub use graph::Graph;
 pub use presets::{Preset, PRESETS};
+pub use robot::{RobotParams, Saturation, Wheel};
+pub use sim::{
+    check_barrier, max_distance_error, procrustes_rms, simulate, Initial, Integrator, Metrics, RandomStart, SimOptions, SimResult,
+    Trajectory,
+};
 pub use tune::exact::tune_exact;
 pub use tune::mmde::{default_bounds, tune_mmde, Comparison, MmdeOptions, Selection};
 pub use tune::objective::objective;

@@ -1,0 +1,98 @@
+//! Fixed-step integration of the unicycle (eq. 1) under a held command: the robot
+//! receives `(v, w)` and keeps it over the step (zero-order hold).
+
+use crate::error::{Error, Result};
+use crate::robot::{heading, unicycle_rates};
+
+/// The integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Explicit Euler, first order.
+    #[default]
+    Euler,
+    /// Classic fourth-order Runge-Kutta.
+    Rk4,
+}
+
+impl Integrator {
+    /// Lower-case name used in files and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Euler => "euler",
+            Integrator::Rk4 => "rk4",
+        }
+    }
+
+    /// Parses [`Integrator::name`], naming the field `simulation.integrator` on failure.
+    pub fn parse(name: &str) -> Result<Self> {
+        [Integrator::Euler, Integrator::Rk4]
+            .into_iter()
+            .find(|i| i.name() == name)
+            .ok_or_else(|| Error::invalid("simulation.integrator", format!("must be one of euler, rk4, got {name:?}")))
+    }
+
+    /// The pose after `dt` under the held command `(v, w)`; `trig = [cos θ, sin θ]` of
+    /// `pose` (already known to the caller, who computed point B from it).
+    #[inline]
+    pub fn advance(self, pose: [f64; 3], trig: [f64; 2], v: f64, w: f64, dt: f64) -> [f64; 3] {
+        let k1 = unicycle_rates(trig, v, w);
+        match self {
+            Integrator::Euler => add(pose, dt, k1),
+            Integrator::Rk4 => {
+                let rates = |p: [f64; 3]| unicycle_rates(heading(p), v, w);
+                let k2 = rates(add(pose, 0.5 * dt, k1));
+                let k3 = rates(add(pose, 0.5 * dt, k2));
+                let k4 = rates(add(pose, dt, k3));
+                let mut out = pose;
+                for c in 0..3 {
+                    out[c] += dt / 6.0 * (k1[c] + 2.0 * (k2[c] + k3[c]) + k4[c]);
+                }
+                out
+            }
+        }
+    }
+}
+
+/// `p + h k`.
+#[inline]
+fn add(p: [f64; 3], h: f64, k: [f64; 3]) -> [f64; 3] {
+    [p[0] + h * k[0], p[1] + h * k[1], p[2] + h * k[2]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Exact solution of eq. (1) for constant `(v, w)`, `w != 0`: a circular arc.
+    fn arc(p: [f64; 3], v: f64, w: f64, t: f64) -> [f64; 3] {
+        let th = p[2] + w * t;
+        [p[0] + v / w * (th.sin() - p[2].sin()), p[1] - v / w * (th.cos() - p[2].cos()), th]
+    }
+
+    fn error(integ: Integrator, steps: usize) -> f64 {
+        let (v, w, t) = (0.2, 0.9, 2.0);
+        let dt = t / steps as f64;
+        let mut p = [0.3, -0.1, 0.4];
+        for _ in 0..steps {
+            p = integ.advance(p, heading(p), v, w, dt);
+        }
+        let e = arc([0.3, -0.1, 0.4], v, w, t);
+        (p[0] - e[0]).hypot(p[1] - e[1])
+    }
+
+    #[test]
+    fn orders_on_a_circular_arc() {
+        let euler = error(Integrator::Euler, 40) / error(Integrator::Euler, 80);
+        let rk4 = error(Integrator::Rk4, 10) / error(Integrator::Rk4, 20);
+        assert!((euler - 2.0).abs() < 0.1, "Euler ratio {euler}");
+        assert!((rk4 - 16.0).abs() < 1.0, "RK4 ratio {rk4}");
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for i in [Integrator::Euler, Integrator::Rk4] {
+            assert_eq!(Integrator::parse(i.name()).unwrap(), i);
+        }
+        assert!(Integrator::parse("rk45").unwrap_err().to_string().starts_with("simulation.integrator"));
+    }
+}

@@ -1,0 +1,262 @@
+//! Figures of merit of a run: shape errors (up to the rigid motions the controller
+//! cannot fix), settling, the closest approach of the points B, saturation and clamping.
+//!
+//! The control law of eq. (11) only fixes distances, so a formation may end translated,
+//! rotated or mirrored; both shape errors are invariant to all three.
+
+use crate::error::{Error, Result};
+
+/// Largest `| ||a_i - a_j|| - ||b_i - b_j|| |` over all pairs `i < j` (not only edges).
+pub fn max_distance_error(target: &[[f64; 2]], achieved: &[[f64; 2]]) -> Result<f64> {
+    same_len(target, achieved)?;
+    let mut worst = 0.0f64;
+    for i in 0..target.len() {
+        for j in i + 1..target.len() {
+            worst = worst.max((dist(achieved[i], achieved[j]) - dist(target[i], target[j])).abs());
+        }
+    }
+    Ok(worst)
+}
+
+/// Procrustes RMS: `min sqrt((1/N) Σ ||q_i - (R p_i + t)||²)` over translations `t` and
+/// orthogonal `R` (rotations and reflections), for target `p` and achieved `q`.
+///
+/// Closed form in 2D: after centring, `Σ q·R(φ)p = a cos φ + s sin φ` with
+/// `a = Σ p·q` and `s = Σ p × q`, largest at `φ = atan2(s, a)`; a reflection is the
+/// same problem with `p_y` negated. The residual is then summed explicitly (no
+/// cancellation, so a perfect match gives ~1e-16, not ~1e-8).
+pub fn procrustes_rms(target: &[[f64; 2]], achieved: &[[f64; 2]]) -> Result<f64> {
+    same_len(target, achieved)?;
+    let (cp, cq) = (centroid(target), centroid(achieved));
+    let centred = |x: [f64; 2], c: [f64; 2]| [x[0] - c[0], x[1] - c[1]];
+    let best = [1.0, -1.0]
+        .into_iter()
+        .map(|flip| {
+            let (mut a, mut s) = (0.0, 0.0);
+            for (&p, &q) in target.iter().zip(achieved) {
+                let (p, q) = (centred(p, cp), centred(q, cq));
+                let py = flip * p[1];
+                a += p[0] * q[0] + py * q[1];
+                s += p[0] * q[1] - py * q[0];
+            }
+            (a.hypot(s), flip, s.atan2(a))
+        })
+        .fold((f64::NEG_INFINITY, 1.0, 0.0), |acc, cand| if cand.0 > acc.0 { cand } else { acc });
+    let (_, flip, phi) = best;
+    let (sn, cs) = phi.sin_cos();
+    let mut sum = 0.0;
+    for (&p, &q) in target.iter().zip(achieved) {
+        let (p, q) = (centred(p, cp), centred(q, cq));
+        let py = flip * p[1];
+        let r = [q[0] - (cs * p[0] - sn * py), q[1] - (sn * p[0] + cs * py)];
+        sum += r[0] * r[0] + r[1] * r[1];
+    }
+    Ok((sum / target.len() as f64).sqrt())
+}
+
+fn same_len(target: &[[f64; 2]], achieved: &[[f64; 2]]) -> Result<()> {
+    if target.is_empty() || target.len() != achieved.len() {
+        return Err(Error::invalid(
+            "achieved",
+            format!("need as many points as the target ({}, at least 1), got {}", target.len(), achieved.len()),
+        ));
+    }
+    Ok(())
+}
+
+#[inline]
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    (dx * dx + dy * dy).sqrt()
+}
+
+fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
+    let n = points.len() as f64;
+    let s = points.iter().fold([0.0; 2], |s, p| [s[0] + p[0], s[1] + p[1]]);
+    [s[0] / n, s[1] / n]
+}
+
+/// Metrics of a simulation run, all computed from every integration step (not only the
+/// recorded ones).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Metrics {
+    /// Final max `|d_ij - d*_ij|` over all pairs of points B (m).
+    pub final_max_distance_error: f64,
+    /// Final Procrustes RMS of the points B against the biases (m), see [`procrustes_rms`].
+    pub final_procrustes_rms: f64,
+    /// First time after which the max pair-distance error stays below `settle_tol`;
+    /// `None` if it is not below at the end.
+    pub settling_time: Option<f64>,
+    /// Tolerance used for `settling_time` (m).
+    pub settle_tol: f64,
+    /// Smallest distance between two points B over the run (m).
+    pub min_distance: f64,
+    /// When it occurred (s).
+    pub min_distance_time: f64,
+    /// Between which robots, `(i, j)` with `i < j`.
+    pub min_distance_pair: (usize, usize),
+    /// Per robot, the fraction of the simulated time its command was saturated.
+    pub saturated_fraction: Vec<f64>,
+    /// Edge-weight evaluations that hit the repulsion cap, summed over control updates.
+    pub clamped_weights: usize,
+    /// Number of control updates (evaluations of eq. 11).
+    pub control_updates: usize,
+    /// Integration steps taken.
+    pub steps: usize,
+    /// Simulated time at the end (s).
+    pub final_time: f64,
+    /// True when the run ended early because it had settled.
+    pub stopped_early: bool,
+    /// Settled, and the points B never came within `δ` of each other.
+    pub success: bool,
+}
+
+/// Per-step bookkeeping behind [`Metrics`]; allocation-free after construction.
+#[derive(Debug, Clone)]
+pub(crate) struct Monitor {
+    n: usize,
+    /// Desired distance of every pair `i < j`, in row order.
+    desired: Vec<f64>,
+    settle_tol: f64,
+    settled_since: Option<f64>,
+    min_distance: f64,
+    min_distance_time: f64,
+    min_distance_pair: (usize, usize),
+    saturated_steps: Vec<usize>,
+    clamped: usize,
+    updates: usize,
+}
+
+impl Monitor {
+    pub(crate) fn new(biases: &[[f64; 2]], settle_tol: f64) -> Self {
+        let n = biases.len();
+        let mut desired = Vec::with_capacity(n * n.saturating_sub(1) / 2);
+        for i in 0..n {
+            for j in i + 1..n {
+                desired.push(dist(biases[i], biases[j]));
+            }
+        }
+        Monitor {
+            n,
+            desired,
+            settle_tol,
+            settled_since: None,
+            min_distance: f64::INFINITY,
+            min_distance_time: 0.0,
+            min_distance_pair: (0, 1),
+            saturated_steps: vec![0; n],
+            clamped: 0,
+            updates: 0,
+        }
+    }
+
+    /// Records the points B `z` at time `t`, returning for how long the shape error has
+    /// been below the tolerance (`None` if it is not below now).
+    #[inline]
+    pub(crate) fn observe(&mut self, t: f64, z: &[[f64; 2]]) -> Option<f64> {
+        let mut worst = 0.0f64;
+        let mut closest = (f64::INFINITY, 0, 1);
+        let mut pair = 0;
+        for i in 0..self.n {
+            for j in i + 1..self.n {
+                let d = dist(z[i], z[j]);
+                worst = worst.max((d - self.desired[pair]).abs());
+                if d < closest.0 {
+                    closest = (d, i, j);
+                }
+                pair += 1;
+            }
+        }
+        if closest.0 < self.min_distance {
+            self.min_distance = closest.0;
+            self.min_distance_time = t;
+            self.min_distance_pair = (closest.1, closest.2);
+        }
+        if worst < self.settle_tol {
+            let since = *self.settled_since.get_or_insert(t);
+            Some(t - since)
+        } else {
+            self.settled_since = None;
+            None
+        }
+    }
+
+    /// Counts one control update with `clamped` capped weights.
+    #[inline]
+    pub(crate) fn control_update(&mut self, clamped: usize) {
+        self.clamped += clamped;
+        self.updates += 1;
+    }
+
+    /// Counts one integration step under commands with these saturation flags.
+    #[inline]
+    pub(crate) fn step(&mut self, saturated: &[bool]) {
+        for (count, &s) in self.saturated_steps.iter_mut().zip(saturated) {
+            *count += usize::from(s);
+        }
+    }
+
+    /// The metrics at the end of a run of `steps` steps ending at `final_time` with the
+    /// points B `z`.
+    pub(crate) fn finish(
+        &self,
+        biases: &[[f64; 2]],
+        z: &[[f64; 2]],
+        steps: usize,
+        final_time: f64,
+        delta: f64,
+        stopped_early: bool,
+    ) -> Result<Metrics> {
+        let settling_time = self.settled_since;
+        let min_distance = self.min_distance;
+        Ok(Metrics {
+            final_max_distance_error: max_distance_error(biases, z)?,
+            final_procrustes_rms: procrustes_rms(biases, z)?,
+            settling_time,
+            settle_tol: self.settle_tol,
+            min_distance,
+            min_distance_time: self.min_distance_time,
+            min_distance_pair: self.min_distance_pair,
+            saturated_fraction: self.saturated_steps.iter().map(|&c| c as f64 / steps.max(1) as f64).collect(),
+            clamped_weights: self.clamped,
+            control_updates: self.updates,
+            steps,
+            final_time,
+            stopped_early,
+            success: settling_time.is_some() && min_distance > delta,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn monitor_tracks_settling_and_closest_pair() {
+        let target = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        let mut m = Monitor::new(&target, 0.02);
+        assert_eq!(m.observe(0.0, &[[0.0, 0.0], [0.5, 0.0], [0.0, 1.0]]), None);
+        assert_eq!(m.observe(1.0, &[[0.0, 0.0], [1.01, 0.0], [0.0, 1.0]]), Some(0.0));
+        assert_eq!(m.observe(2.0, &[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), Some(1.0));
+        m.step(&[true, false, false]);
+        m.step(&[true, true, false]);
+        m.control_update(3);
+        let out = m.finish(&target, &target, 2, 2.0, 0.1, false).unwrap();
+        assert_eq!(out.settling_time, Some(1.0));
+        assert_eq!((out.min_distance, out.min_distance_time, out.min_distance_pair), (0.5, 0.0, (0, 1)));
+        assert_eq!(out.saturated_fraction, vec![1.0, 0.5, 0.0]);
+        assert_eq!((out.clamped_weights, out.control_updates), (3, 1));
+        assert!(out.success);
+        let mut again = m.clone();
+        again.observe(3.0, &[[0.0, 0.0], [0.05, 0.0], [0.0, 1.0]]);
+        let out = again.finish(&target, &target, 3, 3.0, 0.1, false).unwrap();
+        assert_eq!((out.settling_time, out.success, out.min_distance_time), (None, false, 3.0));
+    }
+
+    #[test]
+    fn shape_errors_reject_mismatched_inputs() {
+        assert!(procrustes_rms(&[[0.0, 0.0]], &[]).unwrap_err().to_string().starts_with("achieved"));
+        assert!(max_distance_error(&[], &[]).is_err());
+    }
+}

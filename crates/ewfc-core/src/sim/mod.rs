@@ -1,0 +1,230 @@
+//! Closed-loop simulation: the unicycles of eq. (1) driven by the control law of
+//! eqs. (4)/(11)/(12), integrated with a fixed step, the command computed every control
+//! period and held in between (zero-order hold, as on real robots receiving commands at
+//! 10-50 Hz).
+//!
+//! Every step is observed for the metrics; every `record_every`-th is stored in the
+//! [`Trajectory`]. The loop allocates nothing.
+
+pub mod initial;
+pub mod integrate;
+pub mod metrics;
+
+use crate::control::{Command, Controller};
+use crate::error::{require_positive, Error, Result};
+use crate::formation::Formation;
+use crate::robot::RobotParams;
+pub use initial::{check_barrier, Initial, RandomStart};
+pub use integrate::Integrator;
+pub use metrics::{max_distance_error, procrustes_rms, Metrics};
+use metrics::Monitor;
+
+/// `should_stop` is polled once every this many steps.
+pub const POLL_EVERY: usize = 1000;
+
+/// Most values (floats) a trajectory may hold, about 8 GB.
+const MAX_RECORDED: usize = 1 << 30;
+
+/// Settings of a run; [`Default`] gives dt = 0.01 s, control period = dt, 60 s, Euler.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimOptions {
+    /// Integration step (s).
+    pub dt: f64,
+    /// Period of the control updates (s), a whole multiple of `dt`.
+    pub control_period: f64,
+    /// Simulated time (s); the run takes `ceil(duration / dt)` steps.
+    pub duration: f64,
+    /// Integration scheme.
+    pub integrator: Integrator,
+    /// Store every n-th step (the last step is always stored).
+    pub record_every: usize,
+    /// Tolerance on the max pair-distance error for settling (m).
+    pub settle_tol: f64,
+    /// Stop once the error has stayed below `settle_tol` for this long (s).
+    pub early_stop_after: Option<f64>,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            dt: 0.01,
+            control_period: 0.01,
+            duration: 60.0,
+            integrator: Integrator::Euler,
+            record_every: 1,
+            settle_tol: 0.02,
+            early_stop_after: None,
+        }
+    }
+}
+
+/// Step counts derived from validated [`SimOptions`].
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    steps: usize,
+    hold: usize,
+}
+
+impl SimOptions {
+    /// Checks every field, naming it (`simulation.dt: must be > 0, got 0`).
+    pub fn validate(&self) -> Result<()> {
+        self.plan().map(|_| ())
+    }
+
+    fn plan(&self) -> Result<Plan> {
+        let dt = require_positive("simulation.dt", self.dt)?;
+        let period = require_positive("simulation.control_period", self.control_period)?;
+        let duration = require_positive("simulation.duration", self.duration)?;
+        require_positive("simulation.settle_tol", self.settle_tol)?;
+        if let Some(hold) = self.early_stop_after {
+            if !(hold.is_finite() && hold >= 0.0) {
+                return Err(Error::invalid("simulation.early_stop_after", format!("must be a finite number >= 0, got {hold}")));
+            }
+        }
+        if self.record_every == 0 {
+            return Err(Error::invalid("simulation.record_every", "must be >= 1, got 0"));
+        }
+        let ratio = period / dt;
+        let hold = ratio.round();
+        if hold < 1.0 || (ratio - hold).abs() > 1e-9 * hold {
+            return Err(Error::invalid(
+                "simulation.control_period",
+                format!("must be a whole multiple of simulation.dt = {dt}, got {period}"),
+            ));
+        }
+        let steps = (duration / dt - 1e-9).ceil();
+        if steps > MAX_RECORDED as f64 {
+            return Err(Error::invalid(
+                "simulation.duration",
+                format!("{steps} steps of {dt} s are too many (at most {MAX_RECORDED})"),
+            ));
+        }
+        Ok(Plan { steps: (steps as usize).max(1), hold: hold as usize })
+    }
+}
+
+/// The stored part of a run. With `T` frames and `N` robots, the flat arrays are
+/// row-major: `poses[(t * N + i) * 3 + c]` is component `c` (x, y, θ) of robot `i` at
+/// frame `t`, likewise `points_b` (T x N x 2), `v` and `w` (T x N).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Number of robots N.
+    pub n: usize,
+    /// Time of each frame (s), length T.
+    pub time: Vec<f64>,
+    /// Poses, T x N x 3.
+    pub poses: Vec<f64>,
+    /// Points B (eq. 2), T x N x 2.
+    pub points_b: Vec<f64>,
+    /// Linear speed in effect from each frame on (the command computed at the last
+    /// control instant at or before it), T x N.
+    pub v: Vec<f64>,
+    /// Angular speed, same convention, T x N.
+    pub w: Vec<f64>,
+}
+
+impl Trajectory {
+    fn with_capacity(frames: usize, n: usize) -> Self {
+        Trajectory {
+            n,
+            time: Vec::with_capacity(frames),
+            poses: Vec::with_capacity(frames * n * 3),
+            points_b: Vec::with_capacity(frames * n * 2),
+            v: Vec::with_capacity(frames * n),
+            w: Vec::with_capacity(frames * n),
+        }
+    }
+
+    /// Number of frames T.
+    pub fn frames(&self) -> usize {
+        self.time.len()
+    }
+
+    fn push(&mut self, t: f64, poses: &[[f64; 3]], z: &[[f64; 2]], cmd: &Command) {
+        self.time.push(t);
+        self.poses.extend(poses.iter().flatten());
+        self.points_b.extend(z.iter().flatten());
+        self.v.extend_from_slice(&cmd.v);
+        self.w.extend_from_slice(&cmd.w);
+    }
+}
+
+/// Trajectory and metrics of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimResult {
+    /// The stored frames.
+    pub trajectory: Trajectory,
+    /// Figures of merit over every step.
+    pub metrics: Metrics,
+}
+
+fn at(t: f64) -> String {
+    format!("simulation at t = {t:.3} s")
+}
+
+/// Simulates `formation` with `gains` (one `k_ij` per edge) from `initial`.
+///
+/// Fails with [`Error::InvalidInput`] for bad settings or a start inside the barrier,
+/// [`Error::Numerical`] (context `simulation at t = ... s`) if the state leaves the
+/// finite numbers, and [`Error::Interrupted`] when `should_stop` (polled every
+/// [`POLL_EVERY`] steps) returns true.
+pub fn simulate(
+    formation: &Formation,
+    gains: &[f64],
+    initial: &Initial,
+    params: &RobotParams,
+    options: &SimOptions,
+    should_stop: &mut dyn FnMut() -> bool,
+) -> Result<SimResult> {
+    let plan = options.plan()?;
+    let mut controller = Controller::new(formation, gains, params)?;
+    let n = controller.n();
+    let mut poses = initial.poses(n, params.b)?;
+    check_barrier(&poses, params.b, formation.delta())?;
+    let frames = plan.steps / options.record_every + 2;
+    if frames.saturating_mul(n * 7) > MAX_RECORDED {
+        return Err(Error::invalid(
+            "simulation.record_every",
+            format!("{frames} frames of {n} robots are too many to store; raise it (got {})", options.record_every),
+        ));
+    }
+    let biases: Vec<[f64; 2]> = formation.biases().iter().map(|h| [h.x, h.y]).collect();
+    let mut monitor = Monitor::new(&biases, options.settle_tol);
+    let mut trajectory = Trajectory::with_capacity(frames, n);
+    let mut cmd = Command::default();
+    let dt = options.dt;
+    let mut step = 0;
+    let stopped_early = loop {
+        let t = step as f64 * dt;
+        controller.load(&poses);
+        let settled_for = monitor.observe(t, controller.points_b());
+        if step % plan.hold == 0 {
+            controller.command_into(&mut cmd).map_err(|e| match e {
+                Error::Numerical { reason, .. } => Error::numerical(at(t), reason),
+                other => other,
+            })?;
+            monitor.control_update(cmd.clamped);
+        }
+        let early = matches!((settled_for, options.early_stop_after), (Some(s), Some(hold)) if s >= hold);
+        let last = early || step == plan.steps;
+        if last || step % options.record_every == 0 {
+            trajectory.push(t, &poses, controller.points_b(), &cmd);
+        }
+        if last {
+            break early;
+        }
+        monitor.step(&cmd.saturated);
+        for (i, ((pose, &trig), (&v, &w))) in poses.iter_mut().zip(controller.trig()).zip(cmd.v.iter().zip(&cmd.w)).enumerate() {
+            *pose = options.integrator.advance(*pose, trig, v, w, dt);
+            if !pose.iter().all(|x| x.is_finite()) {
+                return Err(Error::numerical(at(t + dt), format!("pose of robot {i} is not finite: {pose:?}")));
+            }
+        }
+        step += 1;
+        if step % POLL_EVERY == 0 && should_stop() {
+            return Err(Error::Interrupted { completed: step, total: plan.steps, unit: "steps" });
+        }
+    };
+    let metrics = monitor.finish(&biases, controller.points_b(), step, step as f64 * dt, formation.delta(), stopped_early)?;
+    Ok(SimResult { trajectory, metrics })
+}
