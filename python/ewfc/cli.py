@@ -37,7 +37,9 @@ def _formation(args: argparse.Namespace) -> tuple[Formation, presets.Preset | No
         return formation, None
     preset = presets.get(args.preset)
     delta = preset.delta if args.delta is None else args.delta
-    return Formation(preset.biases, args.topology, delta, args.alpha), preset
+    formation = Formation(preset.biases, args.topology, delta, args.alpha)
+    as_printed = args.topology == "complete" and delta == preset.delta and args.alpha == preset.alpha
+    return formation, preset if as_printed else None
 
 
 def _mmde_options(args: argparse.Namespace) -> dict[str, Any]:
@@ -72,20 +74,19 @@ def _result_json(result: TuneResult, formation: Formation) -> dict[str, Any]:
 
 
 def _print_table(result: TuneResult, formation: Formation, preset: presets.Preset | None) -> None:
-    paper = preset is not None and formation.m == len(preset.printed_k)
     header = f"{'edge':>8} {'d* (m)':>10} {'k':>12}"
-    if paper and preset is not None:
+    if preset is not None:
         header += f" {'paper':>6} {'k (paper)':>10} {'diff':>10}"
     print(header)
     for e, ((i, j), d, k) in enumerate(zip(result.edges, formation.desired_distances, result.k)):
         row = f"{f'({i}, {j})':>8} {d:10.4f} {k:12.6f}"
-        if paper and preset is not None:
+        if preset is not None:
             printed = preset.printed_k[e]
             row += f" {preset.edge_labels[e]:>6} {printed:10.4f} {k - printed:+10.1e}"
         print(row)
     seed = "" if result.seed is None else f", seed {result.seed}"
     print(f"method {result.method}: f_best = {result.f_best:.4e}, nfev = {result.nfev}{seed} ({result.message})")
-    if paper and preset is not None:
+    if preset is not None:
         print(f"paper ({preset.title}, Table {preset.table}): f_best = {preset.printed_f_best:.4e}; edges k12.. are 1-based")
 
 

@@ -1,0 +1,81 @@
+"""The ``ewfc`` command: tables, JSON, and one-line errors with exit status 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ewfc
+
+
+def run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "ewfc", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_tune_preset_prints_the_paper_table() -> None:
+    out = run("tune", "--preset", "experiment2")
+    assert out.returncode == 0, out.stderr
+    preset = ewfc.presets.get("experiment2")
+    rows = [line.split() for line in out.stdout.splitlines() if line.strip().startswith("(")]
+    assert len(rows) == preset.formation.m
+    for row, label, printed in zip(rows, preset.edge_labels, preset.printed_k):
+        assert label in row
+        assert round(float(row[3]), 4) == printed  # the k column, rounded like the paper
+    assert "Table 3" in out.stdout
+    changed = run("tune", "--preset", "experiment2", "--delta", "0.5")
+    assert changed.returncode == 0 and "Table 3" not in changed.stdout and "k12" not in changed.stdout
+
+
+def test_tune_json_mmde_is_reproducible() -> None:
+    a = json.loads(run("tune", "--preset", "simulation1", "--method", "mmde", "--seed", "5", "--json").stdout)
+    b = json.loads(run("tune", "--preset", "simulation1", "--method", "mmde", "--seed", "5", "--json").stdout)
+    assert a == b and a["seed"] == 5 and a["nfev"] == 4530
+    np.testing.assert_array_equal(np.round(a["k"], 4), ewfc.presets.get("simulation1").printed_k)
+    assert len(a["history_best"]) == 151
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".txt", ".json", ".npy"])
+def test_tune_biases_from_a_file(tmp_path: Path, suffix: str) -> None:
+    h = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]])
+    path = tmp_path / f"h{suffix}"
+    if suffix == ".npy":
+        np.save(path, h)
+    elif suffix == ".json":
+        path.write_text(json.dumps(h.tolist()))
+    else:
+        np.savetxt(path, h, delimiter="," if suffix == ".csv" else " ")
+    out = run("tune", "--biases", str(path), "--json")
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    np.testing.assert_array_equal(np.round(result["k"], 4), ewfc.presets.get("experiment1").printed_k)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["tune", "--preset", "experiment2", "--delta", "-1"], "formation.delta: must be > 0"),
+        (["tune", "--preset", "experiment2", "--delta", "1.1"], "must exceed delta = 1.1"),
+        (["tune", "--method", "mmde", "--F", "2"], "tuning.F: must be in [0, 1], got 2"),
+        (["tune", "--method", "mmde", "--population", "2"], "tuning.population: must be >= 4"),
+        (["tune", "--method", "mmde", "--bounds", "3", "1"], "tuning.bounds: need 0 < k_min < k_max"),
+        (["tune", "--biases", "/nonexistent/h.csv"], "/nonexistent/h.csv not found"),
+    ],
+)
+def test_bad_input_gives_one_line_and_exit_2(args: list[str], message: str) -> None:
+    out = run(*args)
+    assert out.returncode == 2
+    assert message in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_bad_biases_file_gives_a_precise_message(tmp_path: Path) -> None:
+    path = tmp_path / "h.csv"
+    path.write_text("0,0,0\n1,0,0\n")
+    out = run("tune", "--biases", str(path))
+    assert out.returncode == 2 and "formation.biases: must have shape (N, 2), got (2, 3)" in out.stderr
+    assert "Traceback" not in out.stderr

@@ -1,0 +1,58 @@
+"""Long solves release the GIL and stop on Ctrl-C (SIGINT) with KeyboardInterrupt."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import ewfc
+
+LONG_RUN = "ewfc.tune(ewfc.presets.get('experiment2').formation, 'mmde', seed=1, generations=10**8)"
+
+
+def test_sigint_stops_a_long_mmde_run() -> None:
+    script = textwrap.dedent(
+        f"""
+        import sys, ewfc
+        print("started", flush=True)
+        try:
+            {LONG_RUN}
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(0)
+        sys.exit(1)
+        """
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stdout.readline().strip() == "started"
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0 and "interrupted" in out
+
+
+def test_gil_is_released_during_a_solve() -> None:
+    """A pure-Python thread keeps counting while the main thread is inside MMDE."""
+    f = ewfc.presets.get("experiment2").formation
+    ticks = 0
+    done = threading.Event()
+
+    def count() -> None:
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    try:
+        before = ticks
+        ewfc.tune(f, "mmde", seed=2, generations=20_000)
+        during = ticks - before
+    finally:
+        done.set()
+        counter.join()
+    assert during > 1000
