@@ -28,6 +28,17 @@ pub struct Preset {
     pub printed_k: &'static [f64],
     /// f_best printed after 150 generations.
     pub printed_f_best: f64,
+    /// Documented starting poses `[x, y, θ]` (m, rad) of the robots' wheel axles.
+    ///
+    /// Chosen by us, not taken from the paper (its starts are only in its missing
+    /// figures, erratum 5): seeded random draws in a 3.6 m box rounded to centimetres,
+    /// kept when, with the exact gains, the paper's robot limits, Euler at dt = 0.01 s,
+    /// the shape is reached (Procrustes RMS < 0.01 m) within 60 s with the points B
+    /// always more than δ apart. For Simulation 2 and Experiment 2 we picked draws whose
+    /// paths cross (robots 0 and 1 swap sides in Simulation 2; robot 0 crosses the paths
+    /// of robots 1 and 2 in Experiment 2) so that the repulsive weights act, as in the
+    /// paper. `tests/simulation.rs` checks all of this.
+    pub start: &'static [[f64; 3]],
 }
 
 /// Simulation 1, Experiment 1, ... in the paper's order.
@@ -40,6 +51,7 @@ pub const PRESETS: [Preset; 4] = [
         delta: 0.10,
         printed_k: &[3.9042, 4.8638, 1.9926, 4.8638, 1.9926, 1.0356],
         printed_f_best: 1.7184e-25,
+        start: &[[-0.81, 1.72, 2.42], [1.41, 1.24, 2.81], [-0.76, -0.76, 0.61], [-0.21, 0.74, -3.12]],
     },
     Preset {
         name: "simulation2",
@@ -49,6 +61,7 @@ pub const PRESETS: [Preset; 4] = [
         delta: 0.10,
         printed_k: &[1.0356, 7.7565, 4.8638, 4.8638, 7.7565, 8.7243],
         printed_f_best: 1.5517e-24,
+        start: &[[-0.36, 0.93, -1.33], [0.23, 0.42, -1.05], [-0.89, 1.38, -0.55], [0.83, 0.66, 0.83]],
     },
     Preset {
         name: "experiment1",
@@ -58,6 +71,7 @@ pub const PRESETS: [Preset; 4] = [
         delta: 0.15,
         printed_k: &[0.9414, 4.6514, 3.7149],
         printed_f_best: 1.6435e-34,
+        start: &[[0.86, -0.13, -2.18], [1.01, -1.11, -2.44], [-1.09, -1.48, 2.0]],
     },
     Preset {
         name: "experiment2",
@@ -67,6 +81,7 @@ pub const PRESETS: [Preset; 4] = [
         delta: 0.15,
         printed_k: &[1.0563, 2.0904, 4.1825, 2.0904, 1.0563, 1.0563, 1.0563, 2.0904, 4.1825, 2.0904],
         printed_f_best: 1.1843e-16,
+        start: &[[0.67, -0.41, -2.75], [1.63, 0.09, -2.35], [-0.66, -0.56, 2.93], [1.71, -0.73, 1.6], [-1.01, -1.08, 1.01]],
     },
 ];
 
