@@ -7,16 +7,23 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "InputError",
+    "Metrics",
     "NumericalError",
     "REPULSION_CAP",
     "Formation",
+    "SimResult",
     "TuneResult",
     "__version__",
+    "control",
     "edge_weight",
     "equilibrium_distance",
     "gain_for_distance",
+    "max_distance_error",
     "preset_data",
     "preset_names",
+    "procrustes_rms",
+    "random_poses",
+    "simulate",
     "topology_edges",
     "tune_exact",
     "tune_mmde",
@@ -113,3 +120,90 @@ def tune_mmde(
 ) -> TuneResult: ...
 def preset_names() -> list[str]: ...
 def preset_data(name: str) -> dict[str, Any]: ...
+
+@final
+class Metrics:
+    @property
+    def final_max_distance_error(self) -> float: ...
+    @property
+    def final_procrustes_rms(self) -> float: ...
+    @property
+    def settling_time(self) -> float | None: ...
+    @property
+    def settle_tol(self) -> float: ...
+    @property
+    def min_distance(self) -> float: ...
+    @property
+    def min_distance_time(self) -> float: ...
+    @property
+    def min_distance_pair(self) -> tuple[int, int]: ...
+    @property
+    def saturated_fraction(self) -> NDArray[np.float64]: ...
+    @property
+    def clamped_weights(self) -> int: ...
+    @property
+    def control_updates(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def final_time(self) -> float: ...
+    @property
+    def stopped_early(self) -> bool: ...
+    @property
+    def success(self) -> bool: ...
+    def as_dict(self) -> dict[str, Any]: ...
+
+@final
+class SimResult:
+    @property
+    def time(self) -> NDArray[np.float64]: ...
+    @property
+    def poses(self) -> NDArray[np.float64]: ...
+    @property
+    def points_b(self) -> NDArray[np.float64]: ...
+    @property
+    def v(self) -> NDArray[np.float64]: ...
+    @property
+    def w(self) -> NDArray[np.float64]: ...
+    @property
+    def metrics(self) -> Metrics: ...
+
+def control(
+    poses: ArrayLike,
+    formation: Formation,
+    gains: ArrayLike,
+    *,
+    b: float = 0.08,
+    v_max: float = 0.2,
+    w_max: float = 0.9,
+    saturation: str = "clip",
+) -> dict[str, Any]: ...
+def random_poses(
+    n: int,
+    *,
+    seed: int = 0,
+    lo: tuple[float, float] = ...,
+    hi: tuple[float, float] = ...,
+    min_spacing: float = 0.5,
+    b: float = 0.08,
+    max_attempts: int = 1000,
+) -> NDArray[np.float64]: ...
+def procrustes_rms(target: ArrayLike, achieved: ArrayLike) -> float: ...
+def max_distance_error(target: ArrayLike, achieved: ArrayLike) -> float: ...
+def simulate(
+    formation: Formation,
+    gains: ArrayLike,
+    initial: ArrayLike | dict[str, Any],
+    *,
+    b: float = 0.08,
+    v_max: float = 0.2,
+    w_max: float = 0.9,
+    saturation: str = "clip",
+    dt: float = 0.01,
+    control_period: float | None = None,
+    duration: float = 60.0,
+    integrator: str = "euler",
+    record_every: int = 1,
+    settle_tol: float = 0.02,
+    early_stop_after: float | None = None,
+) -> SimResult: ...

@@ -10,6 +10,7 @@ mod errors;
 mod formation;
 mod guard;
 mod presets;
+mod simulation;
 mod tuning;
 
 use pyo3::prelude::*;
@@ -22,5 +23,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     formation::register(m)?;
     tuning::register(m)?;
     presets::register(m)?;
+    simulation::register(m)?;
     Ok(())
 }

@@ -1,0 +1,293 @@
+//! Closed-loop control and simulation: `control` (eqs. 2, 4, 11, 12 at one instant),
+//! `simulate` (fixed-step Euler/RK4 with zero-order hold), `random_poses`, and the
+//! shape metrics `procrustes_rms` / `max_distance_error`.
+
+use crate::convert;
+use crate::errors::{input, to_py};
+use crate::formation::PyFormation;
+use crate::guard::detached;
+use ewfc_core::{
+    Initial, Integrator, Metrics, RandomStart, RobotParams, Saturation, SimOptions, SimResult,
+};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySimResult>()?;
+    m.add_class::<PyMetrics>()?;
+    m.add_function(wrap_pyfunction!(control, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(random_poses, m)?)?;
+    m.add_function(wrap_pyfunction!(procrustes_rms, m)?)?;
+    m.add_function(wrap_pyfunction!(max_distance_error, m)?)?;
+    Ok(())
+}
+
+fn robot_params(py: Python<'_>, b: f64, v_max: f64, w_max: f64, saturation: &str) -> PyResult<RobotParams> {
+    let params = RobotParams { b, v_max, w_max, saturation: Saturation::parse(saturation).map_err(|e| to_py(py, e))? };
+    params.validate().map_err(|e| to_py(py, e))?;
+    Ok(params)
+}
+
+/// An `(N, 3)` array of poses `[x, y, theta]`.
+fn poses(py: Python<'_>, field: &str, array: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<Vec<[f64; 3]>> {
+    let shape = array.shape();
+    if shape[1] != 3 {
+        return Err(input(py, field, format!("must have shape (N, 3) [x, y, theta], got ({}, {})", shape[0], shape[1])));
+    }
+    Ok(array.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+fn pairs(py: Python<'_>, field: &str, array: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<Vec<[f64; 2]>> {
+    Ok(convert::points(py, field, array)?.iter().map(|p| [p.x, p.y]).collect())
+}
+
+fn flat3<'py>(py: Python<'py>, data: Vec<f64>, shape: [usize; 3]) -> PyResult<Py<PyArray3<f64>>> {
+    Ok(PyArray1::from_vec(py, data).reshape(shape)?.unbind())
+}
+
+fn flat2<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: [usize; 2]) -> PyResult<Py<PyArray2<T>>> {
+    Ok(PyArray1::from_vec(py, data).reshape(shape)?.unbind())
+}
+
+/// Wheel commands for the current poses: a dict with `v`, `w`, `saturated` (N,), `u`
+/// (N, 2, the desired velocity of point B, eq. 11), `weights` (M,, eq. 12) and
+/// `clamped` (how many weights hit the repulsion cap).
+#[pyfunction]
+#[pyo3(signature = (poses, formation, gains, *, b = 0.08, v_max = 0.2, w_max = 0.9, saturation = "clip"))]
+#[allow(clippy::too_many_arguments)]
+fn control<'py>(
+    py: Python<'py>,
+    poses: PyArrayLike2<'py, f64, AllowTypeChange>,
+    formation: &PyFormation,
+    gains: PyArrayLike1<'py, f64, AllowTypeChange>,
+    b: f64,
+    v_max: f64,
+    w_max: f64,
+    saturation: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let params = robot_params(py, b, v_max, w_max, saturation)?;
+    let p = self::poses(py, "poses", &poses)?;
+    let k = convert::vector(&gains);
+    let cmd = ewfc_core::control(&p, &formation.inner, &k, &params).map_err(|e| to_py(py, e))?;
+    let n = cmd.v.len();
+    let d = PyDict::new(py);
+    d.set_item("v", PyArray1::from_vec(py, cmd.v))?;
+    d.set_item("w", PyArray1::from_vec(py, cmd.w))?;
+    d.set_item("saturated", PyArray1::from_vec(py, cmd.saturated))?;
+    d.set_item("u", flat2(py, cmd.u.into_iter().flatten().collect(), [n, 2])?)?;
+    d.set_item("weights", PyArray1::from_vec(py, cmd.weights))?;
+    d.set_item("clamped", cmd.clamped)?;
+    Ok(d)
+}
+
+/// `n` seeded random poses in the box `lo..hi` whose points B are at least
+/// `min_spacing` apart (headings uniform in [-pi, pi)).
+#[pyfunction]
+#[pyo3(signature = (n, *, seed = 0, lo = (-2.0, -2.0), hi = (2.0, 2.0), min_spacing = 0.5, b = 0.08, max_attempts = 1000))]
+fn random_poses<'py>(
+    py: Python<'py>,
+    n: usize,
+    seed: u64,
+    lo: (f64, f64),
+    hi: (f64, f64),
+    min_spacing: f64,
+    b: f64,
+    max_attempts: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let start = RandomStart { seed, lo: [lo.0, lo.1], hi: [hi.0, hi.1], min_spacing, max_attempts };
+    let p = Initial::Random(start).poses(n, b).map_err(|e| to_py(py, e))?;
+    Ok(flat2(py, p.into_iter().flatten().collect(), [n, 3])?.into_bound(py))
+}
+
+/// Procrustes RMS (m) of `achieved` against `target` points, both (N, 2), up to
+/// translation, rotation and reflection.
+#[pyfunction]
+fn procrustes_rms(
+    py: Python<'_>,
+    target: PyArrayLike2<'_, f64, AllowTypeChange>,
+    achieved: PyArrayLike2<'_, f64, AllowTypeChange>,
+) -> PyResult<f64> {
+    let (t, a) = (pairs(py, "target", &target)?, pairs(py, "achieved", &achieved)?);
+    ewfc_core::procrustes_rms(&t, &a).map_err(|e| to_py(py, e))
+}
+
+/// Largest `| ||a_i - a_j|| - ||t_i - t_j|| |` over all pairs (m).
+#[pyfunction]
+fn max_distance_error(
+    py: Python<'_>,
+    target: PyArrayLike2<'_, f64, AllowTypeChange>,
+    achieved: PyArrayLike2<'_, f64, AllowTypeChange>,
+) -> PyResult<f64> {
+    let (t, a) = (pairs(py, "target", &target)?, pairs(py, "achieved", &achieved)?);
+    ewfc_core::max_distance_error(&t, &a).map_err(|e| to_py(py, e))
+}
+
+/// Figures of merit of a run, computed from every integration step.
+#[pyclass(module = "ewfc._core", name = "Metrics", frozen, get_all)]
+pub struct PyMetrics {
+    final_max_distance_error: f64,
+    final_procrustes_rms: f64,
+    settling_time: Option<f64>,
+    settle_tol: f64,
+    min_distance: f64,
+    min_distance_time: f64,
+    min_distance_pair: (usize, usize),
+    saturated_fraction: Py<PyArray1<f64>>,
+    clamped_weights: usize,
+    control_updates: usize,
+    steps: usize,
+    final_time: f64,
+    stopped_early: bool,
+    success: bool,
+}
+
+#[pymethods]
+impl PyMetrics {
+    /// The metrics as a plain dict (JSON-ready).
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("final_max_distance_error", self.final_max_distance_error)?;
+        d.set_item("final_procrustes_rms", self.final_procrustes_rms)?;
+        d.set_item("settling_time", self.settling_time)?;
+        d.set_item("settle_tol", self.settle_tol)?;
+        d.set_item("min_distance", self.min_distance)?;
+        d.set_item("min_distance_time", self.min_distance_time)?;
+        d.set_item("min_distance_pair", self.min_distance_pair)?;
+        d.set_item("saturated_fraction", self.saturated_fraction.bind(py).to_vec()?)?;
+        d.set_item("clamped_weights", self.clamped_weights)?;
+        d.set_item("control_updates", self.control_updates)?;
+        d.set_item("steps", self.steps)?;
+        d.set_item("final_time", self.final_time)?;
+        d.set_item("stopped_early", self.stopped_early)?;
+        d.set_item("success", self.success)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let py_bool = if self.success { "True" } else { "False" };
+        let settled = self.settling_time.map_or_else(|| "None".to_string(), |t| t.to_string());
+        format!(
+            "Metrics(success={py_bool}, final_procrustes_rms={:.3e}, settling_time={settled}, min_distance={:.4})",
+            self.final_procrustes_rms, self.min_distance
+        )
+    }
+}
+
+fn wrap_metrics(py: Python<'_>, m: Metrics) -> PyMetrics {
+    PyMetrics {
+        final_max_distance_error: m.final_max_distance_error,
+        final_procrustes_rms: m.final_procrustes_rms,
+        settling_time: m.settling_time,
+        settle_tol: m.settle_tol,
+        min_distance: m.min_distance,
+        min_distance_time: m.min_distance_time,
+        min_distance_pair: m.min_distance_pair,
+        saturated_fraction: PyArray1::from_vec(py, m.saturated_fraction).unbind(),
+        clamped_weights: m.clamped_weights,
+        control_updates: m.control_updates,
+        steps: m.steps,
+        final_time: m.final_time,
+        stopped_early: m.stopped_early,
+        success: m.success,
+    }
+}
+
+/// A simulated run: `time` (T,), `poses` (T, N, 3), `points_b` (T, N, 2), `v` and `w`
+/// (T, N: the command in effect from each frame on), and `metrics`.
+#[pyclass(module = "ewfc._core", name = "SimResult", frozen, get_all)]
+pub struct PySimResult {
+    time: Py<PyArray1<f64>>,
+    poses: Py<PyArray3<f64>>,
+    points_b: Py<PyArray3<f64>>,
+    v: Py<PyArray2<f64>>,
+    w: Py<PyArray2<f64>>,
+    metrics: Py<PyMetrics>,
+}
+
+#[pymethods]
+impl PySimResult {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!("SimResult(frames={}, metrics={})", self.time.bind(py).len(), self.metrics.get().__repr__())
+    }
+}
+
+fn wrap_sim(py: Python<'_>, r: SimResult) -> PyResult<PySimResult> {
+    let (t, n) = (r.trajectory.frames(), r.trajectory.n);
+    let tr = r.trajectory;
+    Ok(PySimResult {
+        time: PyArray1::from_vec(py, tr.time).unbind(),
+        poses: flat3(py, tr.poses, [t, n, 3])?,
+        points_b: flat3(py, tr.points_b, [t, n, 2])?,
+        v: flat2(py, tr.v, [t, n])?,
+        w: flat2(py, tr.w, [t, n])?,
+        metrics: Py::new(py, wrap_metrics(py, r.metrics))?,
+    })
+}
+
+/// Where the robots start: an (N, 3) array of poses, or a dict
+/// `{seed, lo, hi, min_spacing[, max_attempts]}` for a seeded random layout.
+fn initial(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Initial> {
+    if let Ok(spec) = value.cast::<PyDict>() {
+        let mut start = RandomStart::default();
+        for (key, item) in spec.iter() {
+            let key: String = key.extract()?;
+            let bad = |_| input(py, &format!("robots.initial.{key}"), format!("has the wrong type: {item}"));
+            match key.as_str() {
+                "seed" => start.seed = item.extract().map_err(bad)?,
+                "lo" => start.lo = <[f64; 2]>::from(item.extract::<(f64, f64)>().map_err(bad)?),
+                "hi" => start.hi = <[f64; 2]>::from(item.extract::<(f64, f64)>().map_err(bad)?),
+                "min_spacing" => start.min_spacing = item.extract().map_err(bad)?,
+                "max_attempts" => start.max_attempts = item.extract().map_err(bad)?,
+                other => return Err(input(py, &format!("robots.initial.{other}"), "unknown key (known: seed, lo, hi, min_spacing, max_attempts)")),
+            }
+        }
+        return Ok(Initial::Random(start));
+    }
+    let array: PyArrayLike2<'_, f64, AllowTypeChange> = value
+        .extract()
+        .map_err(|_| input(py, "robots.initial", "must be an (N, 3) array of poses [x, y, theta] or a random-layout dict"))?;
+    Ok(Initial::Given(poses(py, "robots.initial", &array)?))
+}
+
+/// Simulates `formation` with `gains` (one k_ij per edge) from `initial`; see the
+/// Python wrapper `ewfc.simulate` for the options.
+#[pyfunction]
+#[pyo3(signature = (formation, gains, initial, *, b = 0.08, v_max = 0.2, w_max = 0.9, saturation = "clip",
+                    dt = 0.01, control_period = None, duration = 60.0, integrator = "euler", record_every = 1,
+                    settle_tol = 0.02, early_stop_after = None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    py: Python<'_>,
+    formation: &PyFormation,
+    gains: PyArrayLike1<'_, f64, AllowTypeChange>,
+    initial: &Bound<'_, PyAny>,
+    b: f64,
+    v_max: f64,
+    w_max: f64,
+    saturation: &str,
+    dt: f64,
+    control_period: Option<f64>,
+    duration: f64,
+    integrator: &str,
+    record_every: usize,
+    settle_tol: f64,
+    early_stop_after: Option<f64>,
+) -> PyResult<PySimResult> {
+    let params = robot_params(py, b, v_max, w_max, saturation)?;
+    let options = SimOptions {
+        dt,
+        control_period: control_period.unwrap_or(dt),
+        duration,
+        integrator: Integrator::parse(integrator).map_err(|e| to_py(py, e))?,
+        record_every,
+        settle_tol,
+        early_stop_after,
+    };
+    let start = self::initial(py, initial)?;
+    let k = convert::vector(&gains);
+    let f = &formation.inner;
+    let r = detached(py, |should_stop| ewfc_core::simulate(f, &k, &start, &params, &options, should_stop))?;
+    wrap_sim(py, r)
+}
