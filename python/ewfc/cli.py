@@ -1,7 +1,8 @@
 """The ``ewfc`` command line.
 
-``ewfc tune`` tunes the gains of a paper preset or of biases read from a file and prints
-them as a table (or JSON). Bad input ends with a one-line ``ewfc: error: ...`` message
+``ewfc reproduce`` runs the paper's four cases into a report; ``ewfc tune`` tunes the
+gains of a paper preset or of biases read from a file and prints them as a table (or
+JSON); ``ewfc simulate`` tunes and simulates, with figures and an animation on request. Bad input ends with a one-line ``ewfc: error: ...`` message
 and exit status 2, never a traceback.
 """
 
@@ -17,6 +18,7 @@ import numpy as np
 
 from ewfc import presets
 from ewfc._core import Formation, InputError, NumericalError, TuneResult
+from ewfc.simulation import SIM_DEFAULTS, simulate
 from ewfc.tuning import METHODS, tune
 
 
@@ -103,26 +105,92 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    formation, _ = _formation(args)
+    gains = tune(formation, "mmde", **_mmde_options(args)) if args.method == "mmde" else tune(formation, "exact")
+    initial = presets.get(args.preset).start if args.biases is None else None
+    sim = simulate(formation, gains, initial, duration=args.duration, dt=args.dt, integrator=args.integrator)
+    metrics = sim.metrics.as_dict()
+    if args.json:
+        print(json.dumps({"k": gains.k.tolist(), "metrics": metrics}, indent=2))
+    else:
+        _print_metrics(metrics, formation.delta)
+    if args.plot is not None:
+        from ewfc import plotting
+
+        written = plotting.save_all(sim, formation, [gains] if gains.method == "mmde" else [], Path(args.plot),
+                                    "run", SIM_DEFAULTS["v_max"], SIM_DEFAULTS["w_max"], formation.delta)
+        print(f"figures: {len(written)} files in {args.plot}")
+    if args.animate is not None:
+        from ewfc import plotting
+
+        plotting.animate(sim, formation, Path(args.animate))
+        print(f"animation: {args.animate}")
+    return 0
+
+
+def _print_metrics(m: dict[str, Any], delta: float) -> None:
+    settle = "not settled" if m["settling_time"] is None else f"{m['settling_time']:.2f} s"
+    print(f"reached: {'yes' if m['success'] else 'no'} (settling {settle}, tolerance {m['settle_tol']} m)")
+    print(f"final shape error: Procrustes RMS {m['final_procrustes_rms']:.3e} m, max pair {m['final_max_distance_error']:.3e} m")
+    print(f"min distance {m['min_distance']:.4f} m (delta {delta}) at t = {m['min_distance_time']:.2f} s, robots {tuple(m['min_distance_pair'])}")
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from ewfc.report import reproduce
+
+    cases = reproduce(args.out, seeds=range(args.seeds), animate=args.animate, progress=not args.no_progress)
+    print(f"{'case':<14} {'exact=paper':>11} {'mmde=paper':>10} {'reached':>7} {'settle (s)':>10} {'min dist':>8}")
+    for c in cases:
+        m = c.sim_mmde.metrics
+        settle = "-" if m.settling_time is None else f"{m.settling_time:.1f}"
+        print(
+            f"{c.preset.title:<14} {'yes' if c.exact_matches else 'NO':>11} {f'{sum(c.mmde_matches)}/{len(c.mmde)}':>10} "
+            f"{'yes' if m.success else 'NO':>7} {settle:>10} {m.min_distance:8.3f}"
+        )
+    print(f"report: {Path(args.out) / 'report.md'}")
+    ok = all(c.exact_matches and all(c.mmde_matches) and c.sim_mmde.metrics.success for c in cases)
+    return 0 if ok else 1
+
+
+def _add_formation_args(p: argparse.ArgumentParser) -> None:
+    source = p.add_mutually_exclusive_group()
+    source.add_argument("--preset", choices=presets.names(), default="experiment2", help="a paper case (default: experiment2)")
+    source.add_argument("--biases", metavar="FILE", help="biases, one robot per row x y (.csv, .txt, .json, .npy)")
+    p.add_argument("--topology", default="complete", choices=["complete", "ring", "path", "star"])
+    p.add_argument("--delta", type=float, default=None, help="safety distance (m); default: the preset's, else 0.15")
+    p.add_argument("--alpha", type=float, default=0.05, help="inter-robot influence (default 0.05)")
+    p.add_argument("--method", choices=METHODS, default="exact")
+    p.add_argument("--generations", type=int, default=150)
+    p.add_argument("--population", type=int, default=30)
+    p.add_argument("--F", type=float, default=0.5)
+    p.add_argument("--CR", type=float, default=0.5)
+    p.add_argument("--seed", type=int, default=None, help="MMDE seed (default: a fresh one, printed)")
+    p.add_argument("--bounds", type=float, nargs=2, metavar=("K_MIN", "K_MAX"))
+    p.add_argument("--selection", choices=["in_place", "end_of_generation"], default="in_place")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ewfc", description="Edge-weighted consensus formation control.")
     sub = parser.add_subparsers(dest="command", required=True)
     t = sub.add_parser("tune", help="tune the edge gains k_ij of a formation")
-    source = t.add_mutually_exclusive_group()
-    source.add_argument("--preset", choices=presets.names(), default="experiment2", help="a paper case (default: experiment2)")
-    source.add_argument("--biases", metavar="FILE", help="biases, one robot per row x y (.csv, .txt, .json, .npy)")
-    t.add_argument("--topology", default="complete", choices=["complete", "ring", "path", "star"])
-    t.add_argument("--delta", type=float, default=None, help="safety distance (m); default: the preset's, else 0.15")
-    t.add_argument("--alpha", type=float, default=0.05, help="inter-robot influence (default 0.05)")
-    t.add_argument("--method", choices=METHODS, default="exact")
-    t.add_argument("--generations", type=int, default=150)
-    t.add_argument("--population", type=int, default=30)
-    t.add_argument("--F", type=float, default=0.5)
-    t.add_argument("--CR", type=float, default=0.5)
-    t.add_argument("--seed", type=int, default=None, help="MMDE seed (default: a fresh one, printed)")
-    t.add_argument("--bounds", type=float, nargs=2, metavar=("K_MIN", "K_MAX"))
-    t.add_argument("--selection", choices=["in_place", "end_of_generation"], default="in_place")
-    t.add_argument("--json", action="store_true", help="print the result as JSON")
+    _add_formation_args(t)
     t.set_defaults(run=_cmd_tune)
+    s = sub.add_parser("simulate", help="tune, then simulate the robots driving into the formation")
+    _add_formation_args(s)
+    s.add_argument("--duration", type=float, default=60.0, help="simulated time (s)")
+    s.add_argument("--dt", type=float, default=0.01, help="integration step (s)")
+    s.add_argument("--integrator", choices=["euler", "rk4"], default="euler")
+    s.add_argument("--plot", metavar="DIR", help="write the figures (PNG and SVG) into DIR")
+    s.add_argument("--animate", metavar="FILE", help="write an animation (.gif, or .mp4 with ffmpeg)")
+    s.set_defaults(run=_cmd_simulate)
+    r = sub.add_parser("reproduce", help="the paper's four cases: tables, runs and figures in a report")
+    r.add_argument("--out", default="ewfc-output", help="output folder (default: ewfc-output)")
+    r.add_argument("--seeds", type=int, default=5, help="MMDE seeds per case (default 5)")
+    r.add_argument("--animate", action="store_true", help="also write a GIF per case")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.set_defaults(run=_cmd_reproduce)
     return parser
 
 

@@ -27,6 +27,9 @@ class Preset:
     alpha: float
     printed_k: np.ndarray
     printed_f_best: float
+    start: np.ndarray
+    """Documented starting poses (N, 3) [x, y, theta], chosen by us so that paths cross
+    (the paper's starts are only in its missing figures)."""
 
     @property
     def formation(self) -> Formation:
@@ -57,4 +60,5 @@ def get(name: str) -> Preset:
         alpha=data["alpha"],
         printed_k=np.asarray(data["printed_k"], dtype=float),
         printed_f_best=data["printed_f_best"],
+        start=np.asarray(data["start"], dtype=float),
     )

@@ -18,7 +18,8 @@ fn preset_names() -> Vec<&'static str> {
 }
 
 /// A preset's data as a dict: name, title, table, biases, delta, alpha, printed_k,
-/// printed_f_best.
+/// printed_f_best, start (documented starting poses, ours: the paper's are in its
+/// missing figures).
 #[pyfunction]
 fn preset_data<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
     let p = Preset::by_name(name).map_err(|e| to_py(py, e))?;
@@ -31,5 +32,6 @@ fn preset_data<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>>
     d.set_item("alpha", ewfc_core::presets::PAPER_ALPHA)?;
     d.set_item("printed_k", p.printed_k.to_vec())?;
     d.set_item("printed_f_best", p.printed_f_best)?;
+    d.set_item("start", p.start.to_vec())?;
     Ok(d)
 }
