@@ -1,12 +1,15 @@
 //! The edge law: the csch² edge weight (eq. 12), the equilibrium distance of an edge
 //! (eqs. 13/16) and its exact inverse.
 //!
-//! With `s = sqrt(k)` and `t = sqrt(k + 1)`,
-//! `acsch(sqrt k) = asinh(1/s) = log1p((1 + s + t) / (s (s + t)))`, an identity obtained
-//! from `asinh x = log1p(x + x² / (1 + sqrt(1 + x²)))` at `x = 1/s`. That form has no
-//! cancellation for small or large `k` (a few ulp over `k` in `[1e-8, 1e8]`, checked
-//! against mpmath in `tests/test_edge_law.py`) and avoids the `hypot` inside `f64::asinh`,
-//! which makes it several times faster (see `BENCHMARKS.md`).
+//! With `s = sqrt(k)` and `t = sqrt(k + 1)`, `acsch(sqrt k) = asinh(1/s) = ln(u)` with
+//! `u = (1 + t)/s = 1 + z` and `z = (1 + s + t) / (s (s + t))` (from
+//! `asinh x = log1p(x + x² / (1 + sqrt(1 + x²)))` at `x = 1/s`). Below
+//! [`LN_FORM_BELOW`], `ln(u)` is at least 1 and `ln((1 + t)/s)` is accurate as it stands;
+//! above, `u` approaches 1 and `log1p(z)` is evaluated as `ln(u) · z / (u - 1)` with
+//! `u = 1 + z` rounded (Goldberg's correction: the quotient cancels the rounding of `u`).
+//! Both branches avoid the `hypot` inside `f64::asinh` and the slower `log1p` of libm, and
+//! stay within a few ulp over `k` in `[1e-8, 1e8]` (checked against mpmath in
+//! `tests/test_edge_law.py`); timings are in `BENCHMARKS.md`.
 
 use crate::error::{require_positive, Error, Result};
 
@@ -20,12 +23,25 @@ use crate::error::{require_positive, Error, Result};
 /// `1e-4 · sqrt(k)` m = 0.1 mm before the barrier.
 pub const REPULSION_CAP: f64 = 1.0e8;
 
-/// `asinh(1/sqrt(k))` for `k > 0`, in the cancellation-free log1p form above.
+/// Gains below which [`acsch_sqrt`] takes `ln((1 + t)/s)` directly: there `u > 3` and
+/// `ln u > 1`, so the rounding of `u` costs at most about one ulp of the result.
+pub const LN_FORM_BELOW: f64 = 0.5;
+
+/// `asinh(1/sqrt(k))` for `k > 0`, in the two cancellation-free forms above.
 #[inline]
 pub fn acsch_sqrt(k: f64) -> f64 {
     let s = k.sqrt();
     let t = (k + 1.0).sqrt();
-    ((1.0 + s + t) / (s * (s + t))).ln_1p()
+    if k < LN_FORM_BELOW {
+        return ((1.0 + t) / s).ln();
+    }
+    let z = (1.0 + s + t) / (s * (s + t));
+    let u = 1.0 + z;
+    if u == 1.0 {
+        z
+    } else {
+        u.ln() * (z / (u - 1.0))
+    }
 }
 
 /// Equilibrium distance of an edge with gain `k` (eqs. 13/16):
@@ -42,15 +58,38 @@ pub fn equilibrium_distance_slope(k: f64) -> f64 {
     acsch_sqrt(k) - 0.5 / (k + 1.0).sqrt()
 }
 
-/// Most Newton steps [`gain_for_distance`] takes; it needs fewer than 10 in practice.
+/// Most Newton steps [`gain_for_distance`] takes; it needs at most 5 in practice.
 const NEWTON_MAX_STEPS: usize = 60;
+
+/// Relative Newton step that ends [`gain_for_distance`]. Newton's error after a step of
+/// relative size `r` is about `|k d''/(2 d')| r²`, and `|k d''/(2 d')| < 0.27` for every
+/// `k > 0`, so once `r <= 1e-8` the step just taken leaves less than 3e-17 relative
+/// error: the result is the root up to the rounding of `d(k)` itself.
+const NEWTON_CONVERGED: f64 = 1e-8;
+
+/// Starting point of the Newton iteration for `gap = d* - δ`, within a few percent of
+/// the root: for `gap >= 1`, the first terms `gap² + 1/3 - 8/(45 gap²)` of the inverse
+/// of the large-`k` expansion `d - δ = √k - 1/(6√k) + 3/(40 k^{3/2}) - ...`; below, the
+/// small-`k` form `k = gap / acsch(√k)` with `acsch(√k) ≈ ln 2 - ln(k)/2` taken at
+/// `k ≈ gap / e`.
+#[inline]
+fn newton_start(gap: f64) -> f64 {
+    if gap >= 1.0 {
+        let g2 = gap * gap;
+        g2 + 1.0 / 3.0 - 8.0 / (45.0 * g2)
+    } else {
+        gap / (std::f64::consts::LN_2 + 0.5 * (1.0 - gap.ln()))
+    }
+}
 
 /// Exact inverse of eq. (16): the unique `k > 0` with `d(k) = d_star`.
 ///
 /// The root lies in `[(d* - δ)², (d* - δ)² + 1/3]` because
-/// `√k - 1/(6√k) <= k acsch(√k) <= √k`. Since `d` is increasing and concave, Newton's
-/// method started at the left end never overshoots and rises monotonically to the root;
-/// it stops when a step no longer changes `k` by more than a few ulp.
+/// `√k - 1/(6√k) <= k acsch(√k) <= √k`. Since `d` is increasing and concave, its
+/// tangents lie above it: one Newton step from any start lands left of the root (kept
+/// inside the bracket), and from there Newton rises monotonically to the root. It starts
+/// at [`newton_start`] and stops after a step below [`NEWTON_CONVERGED`], in 1 to 5
+/// steps over `k` in `[1e-8, 1e8]`.
 pub fn gain_for_distance(d_star: f64, delta: f64) -> Result<f64> {
     require_positive("delta", delta)?;
     require_positive("desired distance", d_star)?;
@@ -61,18 +100,18 @@ pub fn gain_for_distance(d_star: f64, delta: f64) -> Result<f64> {
         ));
     }
     let gap = d_star - delta;
-    let mut k = gap * gap;
+    let left_end = gap * gap;
+    let mut k = newton_start(gap);
     for _ in 0..NEWTON_MAX_STEPS {
-        let residual = k * acsch_sqrt(k) - gap;
-        let step = residual / equilibrium_distance_slope(k);
-        let next = k - step;
+        let a = acsch_sqrt(k);
+        // d'(k) as in `equilibrium_distance_slope`, sharing the one acsch evaluation.
+        let step = (k * a - gap) / (a - 0.5 / (k + 1.0).sqrt());
+        let next = (k - step).max(left_end);
         if !(next > 0.0 && next.is_finite()) {
             break;
         }
-        // Tangents of a concave function lie above it: steps are never negative in exact
-        // arithmetic, so a non-positive step means rounding has taken over.
-        if step >= 0.0 || step.abs() <= 4.0 * f64::EPSILON * k {
-            return Ok(if step < 0.0 { next } else { k });
+        if step.abs() <= NEWTON_CONVERGED * k {
+            return Ok(next);
         }
         k = next;
     }

@@ -2,7 +2,7 @@
 //! `d(k) = d*` (eq. 16), so the optimum is found edge by edge with
 //! [`crate::edge::gain_for_distance`].
 
-use super::objective::objective;
+use super::objective::edge_error2;
 use super::{Method, Termination, TuneResult};
 use crate::edge::gain_for_distance;
 use crate::error::{Error, Result};
@@ -11,15 +11,20 @@ use crate::formation::Formation;
 /// Gains that reproduce every desired distance of `formation` to machine precision.
 pub fn tune_exact(formation: &Formation) -> Result<TuneResult> {
     let edges = formation.graph().edges();
+    let delta = formation.delta();
+    let desired = formation.desired_distances();
     let mut k = Vec::with_capacity(edges.len());
-    for (e, &d_star) in formation.desired_distances().iter().enumerate() {
-        let ke = gain_for_distance(d_star, formation.delta()).map_err(|err| match err {
+    // Eq. (18) at the solution, summed in edge order as `objective` does (same bits).
+    let mut sum_error2 = 0.0;
+    for (e, &d_star) in desired.iter().enumerate() {
+        let ke = gain_for_distance(d_star, delta).map_err(|err| match err {
             Error::Numerical { reason, .. } => Error::numerical(format!("exact inverse of edge {e} {:?}", edges[e]), reason),
             other => other,
         })?;
+        sum_error2 += edge_error2(d_star, delta, ke);
         k.push(ke);
     }
-    let f_best = objective(formation, &k)?;
+    let f_best = sum_error2 / desired.len() as f64;
     Ok(TuneResult {
         k,
         edges: edges.to_vec(),

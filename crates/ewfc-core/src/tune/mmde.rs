@@ -238,11 +238,13 @@ pub fn tune_mmde(formation: &Formation, options: &MmdeOptions, should_stop: &mut
             let xn = Population::row(&pop.x, n, dim);
             let en = Population::row(&pop.err2, n, dim);
             // Lines 25-37: crossover (eq. 21), mutant components (eq. 20) only where
-            // taken, and redraw of infeasible ones (eq. 24).
+            // taken, and redraw of infeasible ones (eq. 24). All slices have length
+            // `dim`, so the loop runs without bounds checks.
             let m_rand = rng.below(dim);
+            let (trial, trial_err2, desired) = (&mut trial[..dim], &mut trial_err2[..dim], &desired[..dim]);
+            let (xb, x2, x3, xn, en) = (&xb[..dim], &x2[..dim], &x3[..dim], &xn[..dim], &en[..dim]);
             for m in 0..dim {
-                let r_m = rng.uniform();
-                if r_m <= options.cr || m == m_rand {
+                if rng.uniform() <= options.cr || m == m_rand {
                     let mut v = xb[m] + scale * (x2[m] - x3[m]);
                     if v <= 0.0 {
                         v = rng.uniform_in(k_min, k_max);
