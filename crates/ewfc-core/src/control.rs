@@ -80,7 +80,9 @@ impl Controller {
         }
         let mut edges = Vec::with_capacity(graph.m());
         for (e, (&(i, j), (&k, &alpha))) in graph.edges().iter().zip(gains.iter().zip(formation.alpha())).enumerate() {
-            require_positive(&format!("gains[{e}]"), k)?;
+            if !(k.is_finite() && k > 0.0) {
+                require_positive(&format!("gains[{e}]"), k)?;
+            }
             // Indices fit: n <= u32::MAX was checked above.
             edges.push(EdgeTerm { i: i as u32, j: j as u32, k, alpha });
         }
@@ -104,8 +106,9 @@ impl Controller {
         if poses.len() != self.n() {
             return Err(Error::invalid("poses", format!("need one pose per robot ({}), got {}", self.n(), poses.len())));
         }
-        for (i, p) in poses.iter().enumerate() {
-            for (c, &x) in p.iter().enumerate() {
+        // Name the field only on failure: formatting it for every value would allocate.
+        if let Some(i) = poses.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+            for (c, &x) in poses[i].iter().enumerate() {
                 require_finite(&format!("poses[{i}][{c}]"), x)?;
             }
         }

@@ -142,8 +142,8 @@ impl Trajectory {
 
     fn push(&mut self, t: f64, poses: &[[f64; 3]], z: &[[f64; 2]], cmd: &Command) {
         self.time.push(t);
-        self.poses.extend(poses.iter().flatten());
-        self.points_b.extend(z.iter().flatten());
+        self.poses.extend_from_slice(poses.as_flattened());
+        self.points_b.extend_from_slice(z.as_flattened());
         self.v.extend_from_slice(&cmd.v);
         self.w.extend_from_slice(&cmd.w);
     }

@@ -1,0 +1,60 @@
+//! Criterion benches of the closed loop: one control step (eqs. 2, 4, 11, 12 for every
+//! robot and edge) on complete graphs of N = 5, 100 and 1000 robots (ids name N; M =
+//! N (N - 1) / 2 edges), and the Experiment 2 preset simulated for 60 s at dt = 0.01 s
+//! (6000 steps, every step recorded) with both integrators.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use ewfc_core::rng::Rng;
+use ewfc_core::*;
+use nalgebra::Point2;
+use std::f64::consts::PI;
+use std::hint::black_box;
+
+/// N robots on a square grid of 0.5 m pitch (biases), complete graph, exact gains, and
+/// poses jittered around the grid so that every weight is non-trivial.
+fn grid_case(n: usize) -> (Controller, Vec<[f64; 3]>) {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let biases: Vec<Point2<f64>> = (0..n).map(|i| Point2::new(0.5 * (i % side) as f64, 0.5 * (i / side) as f64)).collect();
+    let mut rng = Rng::new(42);
+    let poses = biases
+        .iter()
+        .map(|h| [h.x + rng.uniform_in(-0.1, 0.1), h.y + rng.uniform_in(-0.1, 0.1), rng.uniform_in(-PI, PI)])
+        .collect();
+    let formation = Formation::new(biases, Graph::complete(n).unwrap(), 0.15, &[0.05]).unwrap();
+    let gains = tune_exact(&formation).unwrap().k;
+    (Controller::new(&formation, &gains, &RobotParams::default()).unwrap(), poses)
+}
+
+fn control_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("control_step");
+    for n in [5usize, 100, 1000] {
+        let (mut controller, poses) = grid_case(n);
+        let mut out = Command::default();
+        group.throughput(Throughput::Elements((n * (n - 1) / 2) as u64));
+        group.bench_with_input(BenchmarkId::new("complete", n), &poses, |b, poses| {
+            b.iter(|| {
+                controller.compute(black_box(poses), &mut out).unwrap();
+                black_box(&out);
+            })
+        });
+    }
+    group.finish();
+}
+
+fn paper_case(c: &mut Criterion) {
+    let p = Preset::by_name("experiment2").unwrap();
+    let formation = p.formation();
+    let gains = tune_exact(&formation).unwrap().k;
+    let start = Initial::Given(p.start.to_vec());
+    let mut group = c.benchmark_group("simulate_60s");
+    for integrator in [Integrator::Euler, Integrator::Rk4] {
+        let options = SimOptions { integrator, ..Default::default() };
+        group.bench_function(BenchmarkId::new("experiment2", integrator.name()), |b| {
+            b.iter(|| black_box(simulate(&formation, &gains, &start, &RobotParams::default(), &options, &mut || false).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, control_step, paper_case);
+criterion_main!(benches);
