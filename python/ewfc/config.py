@@ -62,6 +62,9 @@ DEFAULT_PRESET = "experiment2"
 #: delta when the formation is given by biases and the file does not set it (m).
 DEFAULT_DELTA = 0.15
 
+#: Pairs of robots starting inside the barrier listed one by one; the rest are counted.
+MAX_PAIRS_SHOWN = 20
+
 #: Prefix of the tags that tell union branches apart; stripped from error paths.
 _TAG = "#"
 
@@ -412,6 +415,7 @@ class Experiment(_Section):
         return problems
 
     def _check_formation(self) -> list[tuple[str, str]]:
+        """Builds the Formation, turning its first error into a problem at its file path."""
         f = self.formation
         edges: Any = f.topology if isinstance(f.topology, str) else np.asarray(f.topology.edges)
         assert f.delta is not None  # set by FormationSection._defaults
@@ -422,6 +426,8 @@ class Experiment(_Section):
         return []
 
     def _check_initial(self) -> list[tuple[str, str]]:
+        """One pose per robot and no two points B within delta (eq. 2), or a random
+        layout whose spacing keeps them out of the barrier."""
         n, delta, initial = len(self.formation.points()), self.formation.delta, self.robots.initial
         assert delta is not None
         if initial.random is not None:
@@ -434,17 +440,21 @@ class Experiment(_Section):
             return [("robots.initial.poses", f"has {len(poses)} rows but the formation has {n} robots")]
         b = self.robots.b
         z = poses[:, :2] + b * np.column_stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])])
-        problems = []
-        for i in range(n):
-            for j in range(i + 1, n):
-                d = float(np.hypot(*(z[i] - z[j])))
-                if d <= delta:
-                    problems.append(("robots.initial.poses", (
-                        f"robots {i} and {j} start with their points B {d:.4g} m apart, inside the barrier "
-                        f"(must be > formation.delta = {delta}; B is b = {b} m ahead of the axle)")))
+        i, j = np.triu_indices(n, 1)
+        gap = np.hypot(*(z[i] - z[j]).T)
+        close = np.flatnonzero(gap <= delta)
+        problems = [
+            ("robots.initial.poses", f"robots {i[e]} and {j[e]} start with their points B {gap[e]:.4g} m apart, inside "
+             f"the barrier (must be > formation.delta = {delta}; B is b = {b} m ahead of the axle)")
+            for e in close[:MAX_PAIRS_SHOWN]
+        ]
+        if len(close) > MAX_PAIRS_SHOWN:
+            problems.append(("robots.initial.poses", f"and {len(close) - MAX_PAIRS_SHOWN} more pairs inside the barrier"))
         return problems
 
     def _check_gains(self) -> list[tuple[str, str]]:
+        """Reads ``tuning.gains_file`` (``ewfc tune --json`` output) and checks that it
+        holds one k > 0 per edge of this formation, tuned for its delta."""
         path = self.gains_path()
         if path is None:
             return []
