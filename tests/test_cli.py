@@ -79,3 +79,47 @@ def test_bad_biases_file_gives_a_precise_message(tmp_path: Path) -> None:
     out = run("tune", "--biases", str(path))
     assert out.returncode == 2 and "formation.biases: must have shape (N, 2), got (2, 3)" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_init_writes_a_file_that_simulate_runs(tmp_path: Path) -> None:
+    path = tmp_path / "exp.yaml"
+    assert run("init", str(path)).returncode == 0
+    again = run("init", str(path))
+    assert again.returncode == 2 and "exists; pass --force" in again.stderr
+    out = run("simulate", str(path), "--duration", "40", "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["metrics"]["success"]
+
+
+def test_experiment_file_flags_override_the_file(tmp_path: Path) -> None:
+    path = tmp_path / "exp.yaml"
+    path.write_text("formation: {preset: experiment1}\ntuning: {method: mmde, seed: 4, generations: 30}\n")
+    from_file = json.loads(run("tune", str(path), "--json").stdout)
+    assert from_file["method"] == "mmde" and from_file["seed"] == 4 and from_file["generations"] == 30
+    overridden = json.loads(run("tune", str(path), "--json", "--method", "exact").stdout)
+    assert overridden["method"] == "exact"
+    np.testing.assert_array_equal(np.round(overridden["k"], 4), ewfc.presets.get("experiment1").printed_k)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("tuning:\n  F: 1.5\n", "tuning.F: must be in [0, 1], got 1.5"),
+        ("tuning:\n  population: 3\n", "tuning.population: must be >= 4, got 3"),
+        ("robots:\n  vmax: 1\n", "robots.vmax: unknown key"),
+        ("simulation:\n  dt: abc\n", "simulation.dt: must be a number"),
+        ("formation:\n  biases: [[0, 0, 0], [1, 0, 0]]\n", "formation.biases"),
+        ("formation:\n  biases: [[0, 0], [1, 0], [5, 5], [6, 5]]\n  topology: {edges: [[0, 1], [2, 3]]}\n", "disconnected"),
+        ("formation:\n  preset: experiment1\nrobots:\n  initial:\n    poses: [[0, 0, 0], [0.05, 0, 0], [2, 2, 0]]\n",
+         "robots 0 and 1"),
+        ("tuning: [1, 2\n", "invalid YAML"),
+    ],
+)
+def test_bad_experiment_files_exit_2_with_the_path(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    for command in ("tune", "simulate"):
+        out = run(command, str(path))
+        assert out.returncode == 2, out.stdout
+        assert message in out.stderr and "bad.yaml" in out.stderr
+        assert "Traceback" not in out.stderr

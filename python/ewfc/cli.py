@@ -1,9 +1,14 @@
 """The ``ewfc`` command line.
 
-``ewfc reproduce`` runs the paper's four cases into a report; ``ewfc tune`` tunes the
-gains of a paper preset or of biases read from a file and prints them as a table (or
-JSON); ``ewfc simulate`` tunes and simulates, with figures and an animation on request. Bad input ends with a one-line ``ewfc: error: ...`` message
-and exit status 2, never a traceback.
+- ``ewfc reproduce``: the paper's four cases into a report (tables, metrics, figures).
+- ``ewfc tune``: the gains of a formation as a table or JSON.
+- ``ewfc simulate``: tune, then simulate, with figures and an animation on request.
+- ``ewfc init``: write a commented experiment file with the paper's defaults.
+
+``tune`` and ``simulate`` run on a paper preset (``--preset``), on biases read from a
+file (``--biases``) or on an experiment file (a YAML path); flags given explicitly
+override the file. Bad input ends with a one-line ``ewfc: error: ...`` message and exit
+status 2, never a traceback.
 """
 
 from __future__ import annotations
@@ -11,15 +16,35 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
-from ewfc import presets
+from ewfc import config, presets
 from ewfc._core import Formation, InputError, NumericalError, TuneResult
 from ewfc.simulation import SIM_DEFAULTS, simulate
-from ewfc.tuning import METHODS, tune
+from ewfc.tuning import METHODS, MMDE_DEFAULTS, tune
+
+#: MMDE flags of the CLI and the option each sets.
+MMDE_FLAGS = {"generations": "generations", "population": "population", "F": "F", "CR": "CR",
+              "seed": "seed", "selection": "selection", "bounds": "bounds"}
+#: Simulation flags of the CLI and the option each sets.
+SIM_FLAGS = {"duration": "duration", "dt": "dt", "integrator": "integrator"}
+
+
+@dataclass
+class Job:
+    """What ``tune`` and ``simulate`` run: resolved from a file, a preset or biases."""
+
+    formation: Formation
+    preset: presets.Preset | None  # the paper case as printed, when it is one
+    method: str
+    mmde: dict[str, Any]
+    sim: dict[str, Any]
+    initial: Any
+    gains: np.ndarray | None  # gains loaded from a file instead of tuning
 
 
 def _load_biases(path: Path) -> np.ndarray:
@@ -32,30 +57,50 @@ def _load_biases(path: Path) -> np.ndarray:
     return np.atleast_2d(np.loadtxt(path, delimiter=delimiter, dtype=float))
 
 
-def _formation(args: argparse.Namespace) -> tuple[Formation, presets.Preset | None]:
+def _overrides(args: argparse.Namespace, flags: dict[str, str]) -> dict[str, Any]:
+    """Options set explicitly on the command line (flags left at None are not)."""
+    out = {option: getattr(args, flag) for flag, option in flags.items() if getattr(args, flag, None) is not None}
+    if "bounds" in out:
+        out["bounds"] = tuple(out["bounds"])
+    return out
+
+
+def _job(args: argparse.Namespace) -> Job:
+    mmde_flags, sim_flags = _overrides(args, MMDE_FLAGS), _overrides(args, SIM_FLAGS)
+    if args.config is not None:
+        if args.biases is not None or args.preset is not None:
+            raise InputError("give an experiment file or --preset/--biases, not both")
+        exp = config.load(args.config)
+        return Job(
+            formation=exp.build_formation(),
+            preset=None,
+            method=args.method or exp.tuning.method,
+            mmde={**exp.mmde_options(), **mmde_flags},
+            sim={**exp.sim_options(), **sim_flags},
+            initial=exp.initial_spec(),
+            gains=exp.gains(),
+        )
+    alpha = 0.05 if args.alpha is None else args.alpha
     if args.biases is not None:
-        biases = _load_biases(Path(args.biases))
-        formation = Formation(biases, args.topology, args.delta if args.delta is not None else 0.15, args.alpha)
-        return formation, None
-    preset = presets.get(args.preset)
-    delta = preset.delta if args.delta is None else args.delta
-    formation = Formation(preset.biases, args.topology, delta, args.alpha)
-    as_printed = args.topology == "complete" and delta == preset.delta and args.alpha == preset.alpha
-    return formation, preset if as_printed else None
+        delta = 0.15 if args.delta is None else args.delta
+        formation = Formation(_load_biases(Path(args.biases)), args.topology, delta, alpha)
+        preset, initial = None, None
+    else:
+        case = presets.get(args.preset or config.DEFAULT_PRESET)
+        delta = case.delta if args.delta is None else args.delta
+        formation = Formation(case.biases, args.topology, delta, alpha)
+        as_printed = args.topology == "complete" and delta == case.delta and alpha == case.alpha
+        preset, initial = (case if as_printed else None), case.start
+    return Job(formation, preset, args.method or "exact", {**MMDE_DEFAULTS, **mmde_flags},
+               {**SIM_DEFAULTS, **sim_flags}, initial, None)
 
 
-def _mmde_options(args: argparse.Namespace) -> dict[str, Any]:
-    options: dict[str, Any] = {
-        "generations": args.generations,
-        "population": args.population,
-        "F": args.F,
-        "CR": args.CR,
-        "seed": args.seed,
-        "selection": args.selection,
-    }
-    if args.bounds is not None:
-        options["bounds"] = tuple(args.bounds)
-    return options
+def _gains(job: Job) -> TuneResult | np.ndarray:
+    if job.gains is not None:
+        return job.gains
+    if job.method == "mmde":
+        return tune(job.formation, "mmde", **job.mmde)
+    return tune(job.formation, "exact")
 
 
 def _result_json(result: TuneResult, formation: Formation) -> dict[str, Any]:
@@ -93,39 +138,15 @@ def _print_table(result: TuneResult, formation: Formation, preset: presets.Prese
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
-    formation, preset = _formation(args)
-    if args.method == "mmde":
-        result = tune(formation, "mmde", **_mmde_options(args))
+    job = _job(args)
+    if job.method == "mmde":
+        result = tune(job.formation, "mmde", **job.mmde)
     else:
-        result = tune(formation, "exact")
+        result = tune(job.formation, "exact")
     if args.json:
-        print(json.dumps(_result_json(result, formation), indent=2))
+        print(json.dumps(_result_json(result, job.formation), indent=2))
     else:
-        _print_table(result, formation, preset)
-    return 0
-
-
-def _cmd_simulate(args: argparse.Namespace) -> int:
-    formation, _ = _formation(args)
-    gains = tune(formation, "mmde", **_mmde_options(args)) if args.method == "mmde" else tune(formation, "exact")
-    initial = presets.get(args.preset).start if args.biases is None else None
-    sim = simulate(formation, gains, initial, duration=args.duration, dt=args.dt, integrator=args.integrator)
-    metrics = sim.metrics.as_dict()
-    if args.json:
-        print(json.dumps({"k": gains.k.tolist(), "metrics": metrics}, indent=2))
-    else:
-        _print_metrics(metrics, formation.delta)
-    if args.plot is not None:
-        from ewfc import plotting
-
-        written = plotting.save_all(sim, formation, [gains] if gains.method == "mmde" else [], Path(args.plot),
-                                    "run", SIM_DEFAULTS["v_max"], SIM_DEFAULTS["w_max"], formation.delta)
-        print(f"figures: {len(written)} files in {args.plot}")
-    if args.animate is not None:
-        from ewfc import plotting
-
-        plotting.animate(sim, formation, Path(args.animate))
-        print(f"animation: {args.animate}")
+        _print_table(result, job.formation, job.preset)
     return 0
 
 
@@ -134,6 +155,30 @@ def _print_metrics(m: dict[str, Any], delta: float) -> None:
     print(f"reached: {'yes' if m['success'] else 'no'} (settling {settle}, tolerance {m['settle_tol']} m)")
     print(f"final shape error: Procrustes RMS {m['final_procrustes_rms']:.3e} m, max pair {m['final_max_distance_error']:.3e} m")
     print(f"min distance {m['min_distance']:.4f} m (delta {delta}) at t = {m['min_distance_time']:.2f} s, robots {tuple(m['min_distance_pair'])}")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    job = _job(args)
+    gains = _gains(job)
+    sim = simulate(job.formation, gains, job.initial, **job.sim)
+    metrics = sim.metrics.as_dict()
+    k = gains.k if isinstance(gains, TuneResult) else gains
+    if args.json:
+        print(json.dumps({"k": np.asarray(k).tolist(), "metrics": metrics}, indent=2))
+    else:
+        _print_metrics(metrics, job.formation.delta)
+    if args.plot is not None or args.animate is not None:
+        from ewfc import plotting
+
+        if args.plot is not None:
+            history = [gains] if isinstance(gains, TuneResult) and gains.method == "mmde" else []
+            written = plotting.save_all(sim, job.formation, history, Path(args.plot), "run",
+                                        job.sim["v_max"], job.sim["w_max"], job.formation.delta)
+            print(f"figures: {len(written)} files in {args.plot}", file=sys.stderr)
+        if args.animate is not None:
+            plotting.animate(sim, job.formation, Path(args.animate))
+            print(f"animation: {args.animate}", file=sys.stderr)
+    return 0
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -153,51 +198,64 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
-def _add_formation_args(p: argparse.ArgumentParser) -> None:
+def _cmd_init(args: argparse.Namespace) -> int:
+    path = Path(args.path)
+    if path.exists() and not args.force:
+        raise InputError(f"{path}: exists; pass --force to overwrite")
+    path.write_text(config.example_yaml())
+    print(f"wrote {path}; run it with: ewfc simulate {path}")
+    return 0
+
+
+def _add_job_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", nargs="?", help="experiment file (YAML); see `ewfc init`")
     source = p.add_mutually_exclusive_group()
-    source.add_argument("--preset", choices=presets.names(), default="experiment2", help="a paper case (default: experiment2)")
+    source.add_argument("--preset", choices=presets.names(), help=f"a paper case (default: {config.DEFAULT_PRESET})")
     source.add_argument("--biases", metavar="FILE", help="biases, one robot per row x y (.csv, .txt, .json, .npy)")
     p.add_argument("--topology", default="complete", choices=["complete", "ring", "path", "star"])
-    p.add_argument("--delta", type=float, default=None, help="safety distance (m); default: the preset's, else 0.15")
-    p.add_argument("--alpha", type=float, default=0.05, help="inter-robot influence (default 0.05)")
-    p.add_argument("--method", choices=METHODS, default="exact")
-    p.add_argument("--generations", type=int, default=150)
-    p.add_argument("--population", type=int, default=30)
-    p.add_argument("--F", type=float, default=0.5)
-    p.add_argument("--CR", type=float, default=0.5)
-    p.add_argument("--seed", type=int, default=None, help="MMDE seed (default: a fresh one, printed)")
+    p.add_argument("--delta", type=float, help="safety distance (m); default: the preset's, else 0.15")
+    p.add_argument("--alpha", type=float, help="inter-robot influence (default 0.05)")
+    p.add_argument("--method", choices=METHODS, help="tuning method (default: exact, or the file's)")
+    p.add_argument("--generations", type=int)
+    p.add_argument("--population", type=int)
+    p.add_argument("--F", type=float)
+    p.add_argument("--CR", type=float)
+    p.add_argument("--seed", type=int, help="MMDE seed (default: a fresh one, printed)")
     p.add_argument("--bounds", type=float, nargs=2, metavar=("K_MIN", "K_MAX"))
-    p.add_argument("--selection", choices=["in_place", "end_of_generation"], default="in_place")
+    p.add_argument("--selection", choices=["in_place", "end_of_generation"])
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ewfc", description="Edge-weighted consensus formation control.")
     sub = parser.add_subparsers(dest="command", required=True)
-    t = sub.add_parser("tune", help="tune the edge gains k_ij of a formation")
-    _add_formation_args(t)
-    t.set_defaults(run=_cmd_tune)
-    s = sub.add_parser("simulate", help="tune, then simulate the robots driving into the formation")
-    _add_formation_args(s)
-    s.add_argument("--duration", type=float, default=60.0, help="simulated time (s)")
-    s.add_argument("--dt", type=float, default=0.01, help="integration step (s)")
-    s.add_argument("--integrator", choices=["euler", "rk4"], default="euler")
-    s.add_argument("--plot", metavar="DIR", help="write the figures (PNG and SVG) into DIR")
-    s.add_argument("--animate", metavar="FILE", help="write an animation (.gif, or .mp4 with ffmpeg)")
-    s.set_defaults(run=_cmd_simulate)
     r = sub.add_parser("reproduce", help="the paper's four cases: tables, runs and figures in a report")
     r.add_argument("--out", default="ewfc-output", help="output folder (default: ewfc-output)")
     r.add_argument("--seeds", type=int, default=5, help="MMDE seeds per case (default 5)")
     r.add_argument("--animate", action="store_true", help="also write a GIF per case")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(run=_cmd_reproduce)
+    t = sub.add_parser("tune", help="tune the edge gains k_ij of a formation")
+    _add_job_args(t)
+    t.set_defaults(run=_cmd_tune)
+    s = sub.add_parser("simulate", help="tune, then simulate the robots driving into the formation")
+    _add_job_args(s)
+    s.add_argument("--duration", type=float, help="simulated time (s)")
+    s.add_argument("--dt", type=float, help="integration step (s)")
+    s.add_argument("--integrator", choices=["euler", "rk4"])
+    s.add_argument("--plot", metavar="DIR", help="write the figures (PNG and SVG) into DIR")
+    s.add_argument("--animate", metavar="FILE", help="write an animation (.gif, or .mp4 with ffmpeg)")
+    s.set_defaults(run=_cmd_simulate)
+    i = sub.add_parser("init", help="write a commented experiment file with the paper's defaults")
+    i.add_argument("path", nargs="?", default="experiment.yaml")
+    i.add_argument("--force", action="store_true", help="overwrite an existing file")
+    i.set_defaults(run=_cmd_init)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ewfc`` command; returns the exit status."""
-    parser = _parser()
-    args = parser.parse_args(argv)
+    args = _parser().parse_args(argv)
     try:
         return int(args.run(args))
     except (InputError, NumericalError, OSError, ValueError) as err:
