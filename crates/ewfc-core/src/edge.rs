@@ -58,25 +58,27 @@ pub fn equilibrium_distance_slope(k: f64) -> f64 {
     acsch_sqrt(k) - 0.5 / (k + 1.0).sqrt()
 }
 
-/// Most Newton steps [`gain_for_distance`] takes; it needs at most 5 in practice.
+/// Most Newton steps [`gain_for_distance`] takes; it needs at most 4 in practice.
 const NEWTON_MAX_STEPS: usize = 60;
 
 /// Relative Newton step that ends [`gain_for_distance`]. Newton's error after a step of
 /// relative size `r` is about `|k d''/(2 d')| r²`, and `|k d''/(2 d')| < 0.27` for every
-/// `k > 0`, so once `r <= 1e-8` the step just taken leaves less than 3e-17 relative
+/// `k > 0`, so once `r <= 2e-8` the step just taken leaves less than `2^-53` relative
 /// error: the result is the root up to the rounding of `d(k)` itself.
-const NEWTON_CONVERGED: f64 = 1e-8;
+const NEWTON_CONVERGED: f64 = 2e-8;
 
-/// Starting point of the Newton iteration for `gap = d* - δ`, within a few percent of
-/// the root: for `gap >= 1`, the first terms `gap² + 1/3 - 8/(45 gap²)` of the inverse
-/// of the large-`k` expansion `d - δ = √k - 1/(6√k) + 3/(40 k^{3/2}) - ...`; below, the
-/// small-`k` form `k = gap / acsch(√k)` with `acsch(√k) ≈ ln 2 - ln(k)/2` taken at
-/// `k ≈ gap / e`.
+/// Starting point of the Newton iteration for `gap = d* - δ`. For `gap >= 1`, the series
+/// `gap² + 1/3 - 8/(45 gap²) + 164/(945 gap⁴)`, the inverse of the large-`k` expansion
+/// `d - δ = √k - 1/(6√k) + 3/(40 k^{3/2}) - ...`: 7e-2 relative error at `gap = 1`,
+/// 6e-4 at 2, 2e-9 at 10 (one step then suffices). Below, the small-`k` form
+/// `k = gap / acsch(√k)` with `acsch(√k) ≈ ln 2 - ln(k)/2` taken at `k ≈ gap / e`:
+/// 7% off for small gaps, 30% near `gap = 1`.
 #[inline]
 fn newton_start(gap: f64) -> f64 {
     if gap >= 1.0 {
         let g2 = gap * gap;
-        g2 + 1.0 / 3.0 - 8.0 / (45.0 * g2)
+        let inv = 1.0 / g2;
+        g2 + 1.0 / 3.0 + inv * (-8.0 / 45.0 + inv * (164.0 / 945.0))
     } else {
         gap / (std::f64::consts::LN_2 + 0.5 * (1.0 - gap.ln()))
     }
@@ -88,8 +90,8 @@ fn newton_start(gap: f64) -> f64 {
 /// `√k - 1/(6√k) <= k acsch(√k) <= √k`. Since `d` is increasing and concave, its
 /// tangents lie above it: one Newton step from any start lands left of the root (kept
 /// inside the bracket), and from there Newton rises monotonically to the root. It starts
-/// at [`newton_start`] and stops after a step below [`NEWTON_CONVERGED`], in 1 to 5
-/// steps over `k` in `[1e-8, 1e8]`.
+/// at [`newton_start`] and stops after a step below [`NEWTON_CONVERGED`], in 1 to 4
+/// steps over `k` in `[1e-8, 1e8]` (1 for `k` above about 100).
 pub fn gain_for_distance(d_star: f64, delta: f64) -> Result<f64> {
     require_positive("delta", delta)?;
     require_positive("desired distance", d_star)?;
@@ -100,17 +102,13 @@ pub fn gain_for_distance(d_star: f64, delta: f64) -> Result<f64> {
         ));
     }
     let gap = d_star - delta;
-    let left_end = gap * gap;
     let mut k = newton_start(gap);
     for _ in 0..NEWTON_MAX_STEPS {
-        let a = acsch_sqrt(k);
-        // d'(k) as in `equilibrium_distance_slope`, sharing the one acsch evaluation.
-        let step = (k * a - gap) / (a - 0.5 / (k + 1.0).sqrt());
-        let next = (k - step).max(left_end);
+        let (next, converged) = newton_update(k, gap);
         if !(next > 0.0 && next.is_finite()) {
             break;
         }
-        if step.abs() <= NEWTON_CONVERGED * k {
+        if converged {
             return Ok(next);
         }
         k = next;
@@ -119,6 +117,47 @@ pub fn gain_for_distance(d_star: f64, delta: f64) -> Result<f64> {
         format!("exact inverse of d(k) = {d_star} with delta = {delta}"),
         format!("Newton's method did not settle (last k = {k})"),
     ))
+}
+
+/// One Newton step of [`gain_for_distance`] at `k` for `gap = d* - δ`: the next iterate,
+/// kept at or right of the bracket's left end `gap²`, and whether the step was below
+/// [`NEWTON_CONVERGED`].
+#[inline]
+fn newton_update(k: f64, gap: f64) -> (f64, bool) {
+    let a = acsch_sqrt(k);
+    // d'(k) as in `equilibrium_distance_slope`, sharing the one acsch evaluation.
+    let step = (k * a - gap) / (a - 0.5 / (k + 1.0).sqrt());
+    ((k - step).max(gap * gap), step.abs() <= NEWTON_CONVERGED * k)
+}
+
+/// Lanes of [`gains_for_gaps`].
+pub(crate) const LANES: usize = 4;
+
+/// [`gain_for_distance`] for `LANES` already validated gaps `d* - δ > 0` at once, with
+/// the same iterates and hence the same bits. The lanes step in lockstep (a lane that
+/// has converged keeps its value), so their independent Newton chains overlap in the
+/// CPU instead of waiting on each other. `None` when a lane does not settle: the caller
+/// then asks [`gain_for_distance`] for the error.
+#[inline]
+pub(crate) fn gains_for_gaps(gaps: [f64; LANES]) -> Option<[f64; LANES]> {
+    let mut k = gaps.map(newton_start);
+    let mut done = [false; LANES];
+    for _ in 0..NEWTON_MAX_STEPS {
+        for l in 0..LANES {
+            let (next, converged) = newton_update(k[l], gaps[l]);
+            if !done[l] {
+                if !(next > 0.0 && next.is_finite()) {
+                    return None;
+                }
+                k[l] = next;
+                done[l] = converged;
+            }
+        }
+        if done == [true; LANES] {
+            return Some(k);
+        }
+    }
+    None
 }
 
 /// An evaluated edge weight.
@@ -191,6 +230,17 @@ mod tests {
             let k = 10f64.powf(p as f64 / 10.0);
             let back = gain_for_distance(equilibrium_distance(k, 0.15), 0.15).unwrap();
             assert!((back - k).abs() <= 1e-12 * k, "k={k} back={back}");
+        }
+    }
+
+    #[test]
+    fn lanes_give_the_bits_of_the_scalar_inverse() {
+        let ds: Vec<f64> = (0..=160).map(|p| equilibrium_distance(10f64.powf(p as f64 / 10.0 - 8.0), 0.15)).collect();
+        for chunk in ds.chunks_exact(LANES) {
+            let lanes = gains_for_gaps(std::array::from_fn(|l| chunk[l] - 0.15)).unwrap();
+            for (&d, &k) in chunk.iter().zip(&lanes) {
+                assert_eq!(k.to_bits(), gain_for_distance(d, 0.15).unwrap().to_bits(), "d={d}");
+            }
         }
     }
 

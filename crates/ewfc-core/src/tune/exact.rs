@@ -4,7 +4,7 @@
 
 use super::objective::edge_error2;
 use super::{Method, Termination, TuneResult};
-use crate::edge::gain_for_distance;
+use crate::edge::{gain_for_distance, gains_for_gaps, LANES};
 use crate::error::{Error, Result};
 use crate::formation::Formation;
 
@@ -14,15 +14,32 @@ pub fn tune_exact(formation: &Formation) -> Result<TuneResult> {
     let delta = formation.delta();
     let desired = formation.desired_distances();
     let mut k = Vec::with_capacity(edges.len());
-    // Eq. (18) at the solution, summed in edge order as `objective` does (same bits).
-    let mut sum_error2 = 0.0;
-    for (e, &d_star) in desired.iter().enumerate() {
-        let ke = gain_for_distance(d_star, delta).map_err(|err| match err {
+    let exact_inverse = |e: usize| {
+        gain_for_distance(desired[e], delta).map_err(|err| match err {
             Error::Numerical { reason, .. } => Error::numerical(format!("exact inverse of edge {e} {:?}", edges[e]), reason),
             other => other,
-        })?;
+        })
+    };
+    // `LANES` edges at a time (same bits as one by one), the rest one by one.
+    let mut chunks = desired.chunks_exact(LANES);
+    for (c, chunk) in chunks.by_ref().enumerate() {
+        let gaps = std::array::from_fn(|l| chunk[l] - delta);
+        match gains_for_gaps(gaps) {
+            Some(ks) => k.extend_from_slice(&ks),
+            None => {
+                for e in c * LANES..(c + 1) * LANES {
+                    k.push(exact_inverse(e)?);
+                }
+            }
+        }
+    }
+    for e in desired.len() - chunks.remainder().len()..desired.len() {
+        k.push(exact_inverse(e)?);
+    }
+    // Eq. (18) at the solution, summed in edge order as `objective` does (same bits).
+    let mut sum_error2 = 0.0;
+    for (&d_star, &ke) in desired.iter().zip(&k) {
         sum_error2 += edge_error2(d_star, delta, ke);
-        k.push(ke);
     }
     let f_best = sum_error2 / desired.len() as f64;
     Ok(TuneResult {
