@@ -4,6 +4,7 @@
 //!
 //! A formation goes in ([`Formation`]), gains come out ([`tune_exact`], [`tune_mmde`]).
 
+pub mod batch;
 pub mod control;
 pub mod edge;
 pub mod error;
@@ -12,6 +13,7 @@ pub mod graph;
 pub mod presets;
 pub mod rng;
 pub mod robot;
+pub mod robustness;
 pub mod sim;
 pub mod tune;
 

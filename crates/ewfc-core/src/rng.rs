@@ -5,6 +5,19 @@
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+/// Seed of task `index` in a batch with seed `master`: SplitMix64 of the pair, so that
+/// neighbouring tasks get unrelated seeds and any task can be replayed on its own with
+/// the seed reported for it.
+pub fn task_seed(master: u64, index: u64) -> u64 {
+    fn splitmix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    splitmix(splitmix(master) ^ index)
+}
+
 /// Seeded generator with the few draws the core needs.
 #[derive(Debug, Clone)]
 pub struct Rng(ChaCha8Rng);
@@ -13,14 +26,6 @@ impl Rng {
     /// Generator for a 64-bit seed (expanded to ChaCha's 256-bit key by `seed_from_u64`).
     pub fn new(seed: u64) -> Self {
         Rng(ChaCha8Rng::seed_from_u64(seed))
-    }
-
-    /// Generator for task `index` of a batch with `master` seed: the stream depends on
-    /// the pair only, so a batch gives the same results on any number of threads.
-    pub fn for_task(master: u64, index: u64) -> Self {
-        let mut rng = ChaCha8Rng::seed_from_u64(master);
-        rng.set_stream(index);
-        Rng(rng)
     }
 
     /// Uniform `f64` in `[0, 1)` with 53 random bits.
@@ -60,9 +65,9 @@ mod tests {
         let c: Vec<f64> = { let mut r = Rng::new(8); (0..5).map(|_| r.uniform()).collect() };
         assert_eq!(a, b);
         assert_ne!(a, c);
-        let t0 = Rng::for_task(7, 0).uniform();
-        let t1 = Rng::for_task(7, 1).uniform();
-        assert_ne!(t0, t1);
+        assert_ne!(task_seed(7, 0), task_seed(7, 1));
+        assert_ne!(task_seed(7, 0), task_seed(8, 0));
+        assert_eq!(task_seed(7, 5), task_seed(7, 5));
     }
 
     #[test]

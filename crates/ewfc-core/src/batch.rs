@@ -1,0 +1,165 @@
+//! Batches of independent tasks on scoped std threads, with results that do not depend
+//! on the number of threads.
+//!
+//! Tasks are numbered `0..count` and grouped in fixed chunks that workers take in turn
+//! from a shared queue. A task sees only its index (and, for seeded work, the seed
+//! [`crate::rng::task_seed`] derives from the master seed and that index), and writes
+//! its result into the slot of that index in a vector allocated once up front. So the
+//! results are bit-identical on 1, 2 or 64 threads.
+//!
+//! The calling thread works too, and between its chunks it reports progress and polls
+//! `should_stop` (the Python bindings hook Ctrl-C there): a stop takes effect once each
+//! worker finishes the chunk it holds.
+
+use crate::error::{Error, Result};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// How a batch is spread over threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BatchOptions {
+    /// Worker threads including the caller's; 0 means all available cores.
+    pub threads: usize,
+    /// Tasks per chunk: the unit of work handed to a thread, of progress and of stopping.
+    pub chunk: usize,
+}
+
+impl Default for BatchOptions {
+    fn default() -> Self {
+        BatchOptions { threads: 0, chunk: 16 }
+    }
+}
+
+impl BatchOptions {
+    /// Checks the settings, naming the field.
+    pub fn validate(&self) -> Result<()> {
+        if self.chunk == 0 {
+            return Err(Error::invalid("batch.chunk", "must be >= 1, got 0"));
+        }
+        Ok(())
+    }
+
+    /// Number of threads to use for `count` tasks.
+    pub fn resolved_threads(&self, count: usize) -> usize {
+        let wanted = if self.threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            self.threads
+        };
+        wanted.clamp(1, count.div_ceil(self.chunk).max(1))
+    }
+}
+
+/// Outcome of one task, kept even when it failed so a batch can report every failure.
+pub type TaskResult<T> = std::result::Result<T, Error>;
+
+/// Runs `task(i)` for `i in 0..count` and returns the results in task order.
+///
+/// `progress(done, count)` is called on the calling thread after each of its chunks;
+/// when `should_stop()` (polled at the same points) returns true the batch ends with
+/// [`Error::Interrupted`]. A task's own error does not stop the batch: it is returned in
+/// that task's slot.
+pub fn run<T, F>(
+    count: usize,
+    options: &BatchOptions,
+    task: F,
+    progress: &mut dyn FnMut(usize, usize),
+    should_stop: &mut dyn FnMut() -> bool,
+) -> Result<Vec<TaskResult<T>>>
+where
+    T: Send,
+    F: Fn(usize) -> TaskResult<T> + Sync,
+{
+    options.validate()?;
+    let mut slots: Vec<Option<TaskResult<T>>> = Vec::with_capacity(count);
+    slots.resize_with(count, || None);
+    let queue = Mutex::new(slots.chunks_mut(options.chunk).enumerate());
+    let done = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let chunk = options.chunk;
+    // Takes the next chunk and fills it; false once the queue is empty or stopped.
+    let work = || -> bool {
+        if stop.load(Ordering::Relaxed) {
+            return false;
+        }
+        let next = match queue.lock() {
+            Ok(mut q) => q.next(),
+            Err(_) => None,
+        };
+        let Some((c, slice)) = next else { return false };
+        for (offset, slot) in slice.iter_mut().enumerate() {
+            *slot = Some(task(c * chunk + offset));
+        }
+        done.fetch_add(slice.len(), Ordering::Relaxed);
+        true
+    };
+    let threads = options.resolved_threads(count);
+    let interrupted = std::thread::scope(|scope| {
+        for _ in 1..threads {
+            scope.spawn(|| while work() {});
+        }
+        let mut interrupted = false;
+        while work() {
+            progress(done.load(Ordering::Relaxed), count);
+            if should_stop() {
+                stop.store(true, Ordering::Relaxed);
+                interrupted = true;
+            }
+        }
+        interrupted
+    });
+    let completed = done.load(Ordering::Relaxed);
+    if interrupted || completed < count {
+        return Err(Error::Interrupted { completed, total: count, unit: "tasks" });
+    }
+    progress(count, count);
+    Ok(slots.into_iter().map(|s| s.unwrap_or_else(|| Err(Error::numerical("batch", "task never ran")))).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{task_seed, Rng};
+
+    fn noisy(i: usize) -> TaskResult<f64> {
+        let mut rng = Rng::new(task_seed(99, i as u64));
+        let x: f64 = (0..1000).map(|_| rng.uniform()).sum();
+        if i == 13 {
+            Err(Error::invalid("task", "thirteen"))
+        } else {
+            Ok(x)
+        }
+    }
+
+    #[test]
+    fn results_do_not_depend_on_threads_or_chunks() {
+        let reference = run(101, &BatchOptions { threads: 1, chunk: 1 }, noisy, &mut |_, _| {}, &mut || false).unwrap();
+        for (threads, chunk) in [(2, 3), (8, 16), (3, 200), (0, 7)] {
+            let other = run(101, &BatchOptions { threads, chunk }, noisy, &mut |_, _| {}, &mut || false).unwrap();
+            assert_eq!(reference.len(), other.len());
+            for (a, b) in reference.iter().zip(&other) {
+                match (a, b) {
+                    (Ok(x), Ok(y)) => assert_eq!(x.to_bits(), y.to_bits()),
+                    (Err(x), Err(y)) => assert_eq!(x, y),
+                    _ => panic!("outcomes differ"),
+                }
+            }
+        }
+        assert!(reference[13].is_err() && reference[12].is_ok());
+    }
+
+    #[test]
+    fn progress_ends_at_count_and_stop_interrupts() {
+        let mut last = 0;
+        run(50, &BatchOptions { threads: 2, chunk: 4 }, noisy, &mut |d, n| last = d.max(last).min(n), &mut || false).unwrap();
+        assert_eq!(last, 50);
+        let err = run(500, &BatchOptions { threads: 2, chunk: 4 }, noisy, &mut |_, _| {}, &mut || true).unwrap_err();
+        assert!(matches!(err, Error::Interrupted { total: 500, unit: "tasks", .. }), "{err:?}");
+        assert!(BatchOptions { threads: 1, chunk: 0 }.validate().is_err());
+    }
+
+    #[test]
+    fn empty_batches_are_fine() {
+        assert!(run(0, &BatchOptions::default(), noisy, &mut |_, _| {}, &mut || false).unwrap().is_empty());
+    }
+}

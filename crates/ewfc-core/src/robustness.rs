@@ -1,0 +1,140 @@
+//! Robustness from random starts: one formation and gain set simulated from many seeded
+//! random layouts on [`crate::batch`] threads, summarised as a success rate,
+//! settling-time percentiles, the closest approach over all runs and the seeds of the
+//! failures (so any failure can be replayed alone with [`RandomStart`] and that seed).
+
+use crate::batch::{self, BatchOptions};
+use crate::error::{Error, Result};
+use crate::formation::Formation;
+use crate::rng::task_seed;
+use crate::robot::RobotParams;
+use crate::sim::{simulate, Initial, RandomStart, SimOptions};
+
+/// Settings of a robustness study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustnessOptions {
+    /// Number of random starts.
+    pub runs: usize,
+    /// Master seed; run `r` starts from the layout of seed `task_seed(master, r)`.
+    pub master_seed: u64,
+    /// Box, spacing and attempts of the random layouts (its `seed` is ignored).
+    pub start: RandomStart,
+    /// Simulation settings; only the first and last frames are stored per run.
+    pub sim: SimOptions,
+    /// Robot model.
+    pub robot: RobotParams,
+    /// Threads and chunking.
+    pub batch: BatchOptions,
+}
+
+impl Default for RobustnessOptions {
+    fn default() -> Self {
+        RobustnessOptions {
+            runs: 200,
+            master_seed: 0,
+            start: RandomStart::default(),
+            sim: SimOptions::default(),
+            robot: RobotParams::default(),
+            batch: BatchOptions::default(),
+        }
+    }
+}
+
+/// What one run gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutcome {
+    /// Seed of its random layout.
+    pub seed: u64,
+    /// Settled with no two points B ever within `δ`.
+    pub success: bool,
+    /// Settling time (s), if it settled.
+    pub settling_time: Option<f64>,
+    /// Closest approach of two points B (m); NaN if the run could not start.
+    pub min_distance: f64,
+    /// Final Procrustes RMS (m); NaN if the run could not start.
+    pub final_procrustes_rms: f64,
+    /// Why the run failed to run at all (numerical trouble, layout not placeable).
+    pub error: Option<String>,
+}
+
+/// Summary of a robustness study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustnessReport {
+    /// One outcome per run, in run order.
+    pub outcomes: Vec<RunOutcome>,
+    /// Fraction of successful runs.
+    pub success_rate: f64,
+    /// Settling-time percentiles (50th, 90th, 100th) over the settled runs, in s.
+    pub settling_percentiles: Option<[f64; 3]>,
+    /// Smallest distance between two points B over all runs (m).
+    pub min_distance: f64,
+    /// Seeds of the runs that did not succeed.
+    pub failure_seeds: Vec<u64>,
+}
+
+/// Percentile `p` in [0, 1] of sorted values, by the nearest-rank rule.
+fn nearest_rank(sorted: &[f64], p: f64) -> f64 {
+    let rank = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    sorted[rank - 1]
+}
+
+/// Summarises outcomes in run order.
+pub fn summarise(outcomes: Vec<RunOutcome>) -> RobustnessReport {
+    let runs = outcomes.len().max(1) as f64;
+    let mut settled: Vec<f64> = outcomes.iter().filter_map(|o| o.settling_time).collect();
+    settled.sort_by(f64::total_cmp);
+    let settling_percentiles =
+        (!settled.is_empty()).then(|| [0.5, 0.9, 1.0].map(|p| nearest_rank(&settled, p)));
+    RobustnessReport {
+        success_rate: outcomes.iter().filter(|o| o.success).count() as f64 / runs,
+        settling_percentiles,
+        min_distance: outcomes.iter().map(|o| o.min_distance).filter(|d| !d.is_nan()).fold(f64::INFINITY, f64::min),
+        failure_seeds: outcomes.iter().filter(|o| !o.success).map(|o| o.seed).collect(),
+        outcomes,
+    }
+}
+
+/// Simulates `formation` with `gains` from `options.runs` random starts.
+///
+/// `prepare(start)` may replace the formation and gains for a given start (slot
+/// assignment does); pass `None` to use them as they are.
+pub fn robustness(
+    formation: &Formation,
+    gains: &[f64],
+    options: &RobustnessOptions,
+    progress: &mut dyn FnMut(usize, usize),
+    should_stop: &mut dyn FnMut() -> bool,
+) -> Result<RobustnessReport> {
+    options.start.validate()?;
+    options.sim.validate()?;
+    options.robot.validate()?;
+    // Validates the gains once, before any thread starts.
+    crate::control::Controller::new(formation, gains, &options.robot)?;
+    let sim = SimOptions { record_every: usize::MAX, ..options.sim.clone() };
+    let task = |r: usize| -> batch::TaskResult<RunOutcome> {
+        let seed = task_seed(options.master_seed, r as u64);
+        let initial = Initial::Random(RandomStart { seed, ..options.start.clone() });
+        Ok(match simulate(formation, gains, &initial, &options.robot, &sim, &mut || false) {
+            Ok(run) => RunOutcome {
+                seed,
+                success: run.metrics.success,
+                settling_time: run.metrics.settling_time,
+                min_distance: run.metrics.min_distance,
+                final_procrustes_rms: run.metrics.final_procrustes_rms,
+                error: None,
+            },
+            Err(err @ (Error::Numerical { .. } | Error::InvalidInput { .. })) => RunOutcome {
+                seed,
+                success: false,
+                settling_time: None,
+                min_distance: f64::NAN,
+                final_procrustes_rms: f64::NAN,
+                error: Some(err.to_string()),
+            },
+            Err(other) => return Err(other),
+        })
+    };
+    let results = batch::run(options.runs, &options.batch, task, progress, should_stop)?;
+    let outcomes = results.into_iter().collect::<Result<Vec<_>>>()?;
+    Ok(summarise(outcomes))
+}

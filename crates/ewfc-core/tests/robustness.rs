@@ -1,0 +1,83 @@
+//! Robustness studies: determinism across thread counts and the statistics of
+//! Experiment 2 from random starts (the reading notes: about half end in a wrong shape).
+
+use ewfc_core::batch::BatchOptions;
+use ewfc_core::robustness::{robustness, summarise, RobustnessOptions, RunOutcome};
+use ewfc_core::{tune_exact, Preset, SimOptions};
+
+fn options(runs: usize, threads: usize) -> RobustnessOptions {
+    RobustnessOptions {
+        runs,
+        master_seed: 7,
+        sim: SimOptions { early_stop_after: Some(5.0), ..SimOptions::default() },
+        batch: BatchOptions { threads, chunk: 4 },
+        ..RobustnessOptions::default()
+    }
+}
+
+#[test]
+fn outcomes_are_bit_identical_on_1_2_and_8_threads() {
+    let f = Preset::by_name("experiment2").unwrap().formation();
+    let k = tune_exact(&f).unwrap().k;
+    let run = |threads| robustness(&f, &k, &options(24, threads), &mut |_, _| {}, &mut || false).unwrap();
+    let one = run(1);
+    for threads in [2, 8] {
+        let other = run(threads);
+        assert_eq!(one.outcomes.len(), other.outcomes.len());
+        for (a, b) in one.outcomes.iter().zip(&other.outcomes) {
+            assert_eq!(a.seed, b.seed);
+            assert_eq!(a.success, b.success);
+            assert_eq!(a.settling_time.map(f64::to_bits), b.settling_time.map(f64::to_bits));
+            assert_eq!(a.min_distance.to_bits(), b.min_distance.to_bits());
+            assert_eq!(a.final_procrustes_rms.to_bits(), b.final_procrustes_rms.to_bits());
+        }
+    }
+}
+
+#[test]
+fn experiment2_without_assignment_often_ends_in_a_wrong_shape() {
+    let f = Preset::by_name("experiment2").unwrap().formation();
+    let k = tune_exact(&f).unwrap().k;
+    let report = robustness(&f, &k, &options(200, 0), &mut |_, _| {}, &mut || false).unwrap();
+    println!(
+        "experiment2, 200 random starts: success {:.1} %, settling {:?}, min distance {:.3}",
+        100.0 * report.success_rate,
+        report.settling_percentiles,
+        report.min_distance
+    );
+    assert!(report.min_distance > f.delta(), "collision: {}", report.min_distance);
+    assert!((0.2..0.8).contains(&report.success_rate), "{}", report.success_rate);
+    assert_eq!(report.failure_seeds.len(), 200 - report.outcomes.iter().filter(|o| o.success).count());
+    // a failure replays on its own from its seed
+    let seed = report.failure_seeds[0];
+    let replay = ewfc_core::simulate(
+        &f,
+        &k,
+        &ewfc_core::Initial::Random(ewfc_core::RandomStart { seed, ..Default::default() }),
+        &Default::default(),
+        &SimOptions { early_stop_after: Some(5.0), ..SimOptions::default() },
+        &mut || false,
+    )
+    .unwrap();
+    assert!(!replay.metrics.success);
+}
+
+#[test]
+fn summary_statistics_follow_nearest_rank() {
+    let outcome = |seed, t: Option<f64>| RunOutcome {
+        seed,
+        success: t.is_some(),
+        settling_time: t,
+        min_distance: 1.0 + seed as f64,
+        final_procrustes_rms: 0.0,
+        error: None,
+    };
+    let times = [5.0, 1.0, 4.0, 2.0, 3.0, 6.0, 7.0, 8.0, 9.0, 10.0];
+    let mut outcomes: Vec<RunOutcome> = times.iter().enumerate().map(|(i, &t)| outcome(i as u64, Some(t))).collect();
+    outcomes.push(outcome(99, None));
+    let r = summarise(outcomes);
+    assert_eq!(r.settling_percentiles, Some([5.0, 9.0, 10.0]));
+    assert_eq!(r.failure_seeds, vec![99]);
+    assert!((r.success_rate - 10.0 / 11.0).abs() < 1e-15);
+    assert_eq!(r.min_distance, 1.0);
+}
