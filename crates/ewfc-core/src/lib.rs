@@ -4,6 +4,7 @@
 //!
 //! A formation goes in ([`Formation`]), gains come out ([`tune_exact`], [`tune_mmde`]).
 
+pub mod assign;
 pub mod batch;
 pub mod control;
 pub mod edge;
@@ -17,6 +18,7 @@ pub mod robustness;
 pub mod sim;
 pub mod tune;
 
+pub use assign::{assign_slots, assign_to_points, AssignOptions, Assignment};
 pub use control::{control, Command, Controller};
 pub use edge::{equilibrium_distance, gain_for_distance, weight, Weight, REPULSION_CAP};
 pub use error::{Error, Result};

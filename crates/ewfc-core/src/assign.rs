@@ -1,0 +1,394 @@
+//! Slot assignment: which robot takes which point of the formation.
+//!
+//! The control law of eq. (11) only fixes distances, so a formation is reached up to
+//! translation, rotation and reflection, and from a start far from the drawn labelling
+//! it may end in an undesired equilibrium (the reading notes: about half of the random
+//! starts of Experiment 2 put the wrong robot in the centre). Relabelling the slots so
+//! that the start already resembles the shape removes most of those failures.
+//!
+//! # The cost
+//! Robot `i` is at point B `b_i`, slot `s` of the formation at `h_s`. An assignment is a
+//! permutation `σ` with `σ(i)` the slot of robot `i`. Its cost is the Procrustes residual
+//!
+//! ```text
+//! r(σ) = min over orthogonal Q (rotations and reflections) and translations t of
+//!        Σ_i || b_i - (Q h_σ(i) + t) ||²        (m², no scaling)
+//! ```
+//!
+//! After centring both point sets (the best `t` maps centroid to centroid whatever `σ`),
+//! write points as complex numbers. Then `r(σ) = Σ|b̃_i|² + Σ|h̃_s|² - 2 S(σ)` with the
+//! closed-form alignment score
+//!
+//! ```text
+//! S(σ) = max( |Σ_i b̃_i conj(h̃_σ(i))| , |Σ_i b̃_i h̃_σ(i)| )
+//! ```
+//!
+//! (the first term is the best rotation, the second the best rotation after a
+//! reflection), so minimising `r` is maximising `S`. The reported residual is summed
+//! explicitly after the alignment ([`procrustes_rms`]), so a perfect match gives ~1e-30,
+//! not the ~1e-16 that the difference above would leave.
+//!
+//! # The search
+//! - `N <= exact_up_to` (default 8): every permutation, depth first with the two complex
+//!   sums kept incrementally, so the exact optimum in `O(N!)` (8! = 40 320 leaves).
+//! - Larger `N`: alternation from `starts` initial rotations and both mirror images. For a
+//!   fixed orthogonal map `Q` the best `σ` is a linear assignment (maximise
+//!   `Σ b̃_i · Q h̃_σ(i)`), solved by Kuhn-Munkres ([`pathfinding::kuhn_munkres`]) on
+//!   integer weights scaled to `±2⁴⁰`; for a fixed `σ` the best `Q` is the closed form
+//!   above. Each half-step can only lower `r`; a start ends when `σ` repeats or after
+//!   `max_iterations`. The best `σ` over all starts wins. This is a local search: it
+//!   finds the optimum when the start resembles the shape, not always otherwise.
+//!
+//! Both are deterministic: ties keep the first candidate found (lexicographically
+//! smallest `slot_of_robot` in the exact search, the earliest start in the heuristic).
+
+use crate::error::{require_finite, Error, Result};
+use crate::formation::Formation;
+use crate::graph::Graph;
+use crate::sim::metrics::procrustes_rms;
+use nalgebra::Point2;
+use pathfinding::kuhn_munkres::kuhn_munkres;
+use pathfinding::matrix::Matrix;
+
+/// Largest `exact_up_to` accepted: 10! = 3.6 million leaves, tens of milliseconds.
+pub const MAX_EXACT: usize = 10;
+
+/// Linear-assignment weights are rounded to integers of magnitude at most this.
+const WEIGHT_SCALE: f64 = (1u64 << 40) as f64;
+
+/// Settings of [`assign_slots`]; [`Default`] gives exact search up to N = 8, then 16
+/// starting rotations per mirror image and at most 100 alternations per start.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AssignOptions {
+    /// Exhaustive search for `N <= exact_up_to` (at most [`MAX_EXACT`]); 0 forces the
+    /// heuristic for every `N`.
+    pub exact_up_to: usize,
+    /// Initial rotations `2πk/starts` per mirror image of the heuristic (>= 1).
+    pub starts: usize,
+    /// Alternations (assignment, then alignment) per start of the heuristic (>= 1).
+    pub max_iterations: usize,
+}
+
+impl Default for AssignOptions {
+    fn default() -> Self {
+        AssignOptions { exact_up_to: 8, starts: 16, max_iterations: 100 }
+    }
+}
+
+impl AssignOptions {
+    /// Checks every field, naming it (`assignment.starts: must be >= 1, got 0`).
+    pub fn validate(&self) -> Result<()> {
+        if self.exact_up_to > MAX_EXACT {
+            return Err(Error::invalid(
+                "assignment.exact_up_to",
+                format!("must be <= {MAX_EXACT} (the search visits N! permutations), got {}", self.exact_up_to),
+            ));
+        }
+        for (field, value) in [("assignment.starts", self.starts), ("assignment.max_iterations", self.max_iterations)] {
+            if value == 0 {
+                return Err(Error::invalid(field, "must be >= 1, got 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Which robot takes which slot, and how well the start fits the shape.
+///
+/// `slot_of_robot[i] = s` and `robot_of_slot[s] = i` say the same thing: robot `i`
+/// (row `i` of the points B) takes formation point `h_s`. [`Assignment::apply`] builds
+/// the formation to hand to tuning and simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assignment {
+    /// Slot (formation point) of each robot.
+    pub slot_of_robot: Vec<usize>,
+    /// Robot of each slot; the inverse permutation of `slot_of_robot`.
+    pub robot_of_slot: Vec<usize>,
+    /// Procrustes residual of the start against the assigned shape (m², see the module
+    /// docs): sum over robots of the squared distance after the best alignment.
+    pub residual: f64,
+    /// True when found by exhaustive search (the optimum), false for the heuristic.
+    pub exhaustive: bool,
+}
+
+impl Assignment {
+    /// Root mean square distance after the best alignment, `sqrt(residual / N)` (m):
+    /// the same figure as [`procrustes_rms`] of the start against the assigned shape.
+    pub fn rms(&self) -> f64 {
+        (self.residual / self.slot_of_robot.len().max(1) as f64).sqrt()
+    }
+
+    /// The formation relabelled so that robot `i` gets bias `h[slot_of_robot[i]]`.
+    ///
+    /// Edge `e = (s, t)` of `formation`, between slots, becomes edge `e` =
+    /// `(robot_of_slot[s], robot_of_slot[t])` between robots, in the same position and
+    /// orientation, with the same `α`. So the desired distances are the same list, and
+    /// gains tuned for `formation` (one per edge) drive the relabelled one unchanged.
+    /// Fails, naming the field, when this assignment is not a pair of inverse
+    /// permutations of `0..N` for the formation's `N`.
+    pub fn apply(&self, formation: &Formation) -> Result<Formation> {
+        let n = formation.graph().n();
+        self.check_permutation(n)?;
+        let biases: Vec<Point2<f64>> = self.slot_of_robot.iter().map(|&s| formation.biases()[s]).collect();
+        let edges =
+            formation.graph().edges().iter().map(|&(s, t)| (self.robot_of_slot[s], self.robot_of_slot[t])).collect();
+        Formation::new(biases, Graph::new(n, edges)?, formation.delta(), formation.alpha())
+    }
+
+    fn check_permutation(&self, n: usize) -> Result<()> {
+        for (field, perm) in [("assignment.slot_of_robot", &self.slot_of_robot), ("assignment.robot_of_slot", &self.robot_of_slot)]
+        {
+            if perm.len() != n {
+                return Err(Error::invalid(field, format!("need one entry per robot of the formation ({n}), got {}", perm.len())));
+            }
+            if let Some((i, &s)) = perm.iter().enumerate().find(|&(_, &s)| s >= n) {
+                return Err(Error::invalid(format!("{field}[{i}]"), format!("must be in 0..{n}, got {s}")));
+            }
+        }
+        for (i, &s) in self.slot_of_robot.iter().enumerate() {
+            if self.robot_of_slot[s] != i {
+                return Err(Error::invalid(
+                    format!("assignment.robot_of_slot[{s}]"),
+                    format!("must be {i} since slot_of_robot[{i}] = {s}, got {}", self.robot_of_slot[s]),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Assigns robots at `points_b` to the slots of `formation` (its biases); see
+/// [`assign_to_points`].
+pub fn assign_slots(points_b: &[[f64; 2]], formation: &Formation, options: &AssignOptions) -> Result<Assignment> {
+    let targets: Vec<[f64; 2]> = formation.biases().iter().map(|h| [h.x, h.y]).collect();
+    assign_to_points(points_b, &targets, options)
+}
+
+/// Assigns robots at `points_b` (one point B per robot) to the `targets` (one point per
+/// slot) minimising the Procrustes residual of the module docs. Fails, naming the field
+/// (`assignment.points_b[3].x: ...`), on different or zero lengths, non-finite
+/// coordinates or invalid options.
+pub fn assign_to_points(points_b: &[[f64; 2]], targets: &[[f64; 2]], options: &AssignOptions) -> Result<Assignment> {
+    options.validate()?;
+    if points_b.is_empty() || points_b.len() != targets.len() {
+        return Err(Error::invalid(
+            "assignment.points_b",
+            format!("need one point per slot ({}, at least 1), got {}", targets.len(), points_b.len()),
+        ));
+    }
+    let b = centred_complex("assignment.points_b", points_b)?;
+    let h = centred_complex("assignment.targets", targets)?;
+    let exhaustive = b.len() <= options.exact_up_to;
+    let slot_of_robot = if exhaustive { exact_search(&b, &h) } else { alternation(&b, &h, options) };
+    let mut robot_of_slot = vec![0; slot_of_robot.len()];
+    for (i, &s) in slot_of_robot.iter().enumerate() {
+        robot_of_slot[s] = i;
+    }
+    let assigned: Vec<[f64; 2]> = slot_of_robot.iter().map(|&s| targets[s]).collect();
+    let rms = procrustes_rms(&assigned, points_b)?;
+    Ok(Assignment { slot_of_robot, robot_of_slot, residual: rms * rms * points_b.len() as f64, exhaustive })
+}
+
+/// A complex number `re + i im` as `[re, im]`.
+type C = [f64; 2];
+
+/// `a * conj(b)`.
+#[inline]
+fn mul_conj(a: C, b: C) -> C {
+    [a[0] * b[0] + a[1] * b[1], a[1] * b[0] - a[0] * b[1]]
+}
+
+/// `a * b`.
+#[inline]
+fn mul(a: C, b: C) -> C {
+    [a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0]]
+}
+
+#[inline]
+fn add(a: C, b: C) -> C {
+    [a[0] + b[0], a[1] + b[1]]
+}
+
+#[inline]
+fn norm2(a: C) -> f64 {
+    a[0] * a[0] + a[1] * a[1]
+}
+
+/// The points minus their centroid, after checking that they are finite.
+fn centred_complex(field: &str, points: &[[f64; 2]]) -> Result<Vec<C>> {
+    for (i, p) in points.iter().enumerate() {
+        require_finite(&format!("{field}[{i}].x"), p[0])?;
+        require_finite(&format!("{field}[{i}].y"), p[1])?;
+    }
+    let n = points.len() as f64;
+    let sum = points.iter().fold([0.0; 2], |s, &p| add(s, p));
+    let c = [sum[0] / n, sum[1] / n];
+    Ok(points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect())
+}
+
+/// The two sums of the alignment score `S(σ)`: `Σ b̃_i conj(h̃_σ(i))` (rotation) and
+/// `Σ b̃_i h̃_σ(i)` (reflection).
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    rotation: C,
+    reflection: C,
+}
+
+impl Sums {
+    fn of(b: &[C], h: &[C], slot_of_robot: &[usize]) -> Self {
+        slot_of_robot.iter().zip(b).fold(Sums::default(), |acc, (&s, &bi)| acc.with(bi, h[s]))
+    }
+
+    #[inline]
+    fn with(self, b: C, h: C) -> Self {
+        Sums { rotation: add(self.rotation, mul_conj(b, h)), reflection: add(self.reflection, mul(b, h)) }
+    }
+
+    /// `S(σ)²`.
+    #[inline]
+    fn score2(&self) -> f64 {
+        norm2(self.rotation).max(norm2(self.reflection))
+    }
+
+    /// The best orthogonal map for these sums as `(unit rotation e^{iφ}, reflected)`:
+    /// `Q h = e^{iφ} h` or `e^{iφ} conj(h)`. Ties and zero sums choose the rotation.
+    fn alignment(&self) -> (C, bool) {
+        let reflected = norm2(self.reflection) > norm2(self.rotation);
+        let z = if reflected { self.reflection } else { self.rotation };
+        let r = norm2(z).sqrt();
+        (if r > 0.0 { [z[0] / r, z[1] / r] } else { [1.0, 0.0] }, reflected)
+    }
+}
+
+/// Exact optimum over all `N!` permutations (depth first, incremental sums).
+fn exact_search(b: &[C], h: &[C]) -> Vec<usize> {
+    struct Search<'a> {
+        b: &'a [C],
+        h: &'a [C],
+        used: Vec<bool>,
+        current: Vec<usize>,
+        best: Vec<usize>,
+        best_score: f64,
+    }
+    impl Search<'_> {
+        fn visit(&mut self, sums: Sums) {
+            let i = self.current.len();
+            if i == self.b.len() {
+                let score = sums.score2();
+                if score > self.best_score {
+                    self.best_score = score;
+                    self.best.clone_from(&self.current);
+                }
+                return;
+            }
+            for s in 0..self.h.len() {
+                if !self.used[s] {
+                    self.used[s] = true;
+                    self.current.push(s);
+                    self.visit(sums.with(self.b[i], self.h[s]));
+                    self.current.pop();
+                    self.used[s] = false;
+                }
+            }
+        }
+    }
+    let n = b.len();
+    let mut search =
+        Search { b, h, used: vec![false; n], current: Vec::with_capacity(n), best: (0..n).collect(), best_score: f64::NEG_INFINITY };
+    search.visit(Sums::default());
+    search.best
+}
+
+/// Best linear assignment for a fixed orthogonal map: maximise `Σ b̃_i · Q h̃_σ(i)`.
+fn linear_assignment(b: &[C], h: &[C], (rotation, reflected): (C, bool)) -> Vec<usize> {
+    let mapped: Vec<C> = h.iter().map(|&hs| mul(rotation, if reflected { [hs[0], -hs[1]] } else { hs })).collect();
+    let n = b.len();
+    let dot = |i: usize, s: usize| b[i][0] * mapped[s][0] + b[i][1] * mapped[s][1];
+    let largest = (0..n).flat_map(|i| (0..n).map(move |s| (i, s))).fold(0.0f64, |m, (i, s)| m.max(dot(i, s).abs()));
+    let scale = if largest > 0.0 { WEIGHT_SCALE / largest } else { 0.0 };
+    let weights = Matrix::from_fn(n, n, |(i, s)| (dot(i, s) * scale).round() as i64);
+    kuhn_munkres(&weights).1
+}
+
+/// Alignment / linear-assignment alternation from `options.starts` rotations of both
+/// mirror images; the best permutation found.
+fn alternation(b: &[C], h: &[C], options: &AssignOptions) -> Vec<usize> {
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    for reflected in [false, true] {
+        for k in 0..options.starts {
+            let (sin, cos) = (std::f64::consts::TAU * k as f64 / options.starts as f64).sin_cos();
+            let mut map = ([cos, sin], reflected);
+            let mut previous: Option<Vec<usize>> = None;
+            for _ in 0..options.max_iterations {
+                let sigma = linear_assignment(b, h, map);
+                if previous.as_ref() == Some(&sigma) {
+                    break;
+                }
+                let sums = Sums::of(b, h, &sigma);
+                map = sums.alignment();
+                let score = sums.score2();
+                if best.as_ref().is_none_or(|(s, _)| score > *s) {
+                    best = Some((score, sigma.clone()));
+                }
+                previous = Some(sigma);
+            }
+        }
+    }
+    best.map_or_else(|| (0..b.len()).collect(), |(_, sigma)| sigma)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn options_bad(o: AssignOptions) -> String {
+        assign_to_points(&[[0.0, 0.0]], &[[0.0, 0.0]], &o).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn options_and_inputs_are_validated_with_the_field() {
+        assert!(options_bad(AssignOptions { exact_up_to: 11, ..Default::default() }).starts_with("assignment.exact_up_to"));
+        assert!(options_bad(AssignOptions { starts: 0, ..Default::default() }).starts_with("assignment.starts: must be >= 1"));
+        assert!(options_bad(AssignOptions { max_iterations: 0, ..Default::default() }).starts_with("assignment.max_iterations"));
+        let o = AssignOptions::default();
+        let e = assign_to_points(&[[0.0, 0.0]], &[[0.0, 0.0], [1.0, 0.0]], &o).unwrap_err().to_string();
+        assert!(e.starts_with("assignment.points_b: need one point per slot (2"), "{e}");
+        assert!(assign_to_points(&[], &[], &o).unwrap_err().to_string().contains("at least 1"));
+        let e = assign_to_points(&[[0.0, 0.0], [f64::NAN, 0.0]], &[[0.0, 0.0], [1.0, 0.0]], &o).unwrap_err().to_string();
+        assert!(e.starts_with("assignment.points_b[1].x: must be a finite number"), "{e}");
+        let e = assign_to_points(&[[0.0, 0.0], [1.0, 0.0]], &[[0.0, f64::INFINITY], [1.0, 0.0]], &o).unwrap_err().to_string();
+        assert!(e.starts_with("assignment.targets[0].y"), "{e}");
+    }
+
+    #[test]
+    fn degenerate_inputs_give_the_identity_deterministically() {
+        let same = [[1.0, 1.0]; 4];
+        for exact_up_to in [0, 8] {
+            let a = assign_to_points(&same, &same, &AssignOptions { exact_up_to, ..Default::default() }).unwrap();
+            assert_eq!(a.slot_of_robot, vec![0, 1, 2, 3]);
+            assert!(a.residual.abs() < 1e-30);
+        }
+    }
+
+    #[test]
+    fn a_mirrored_triangle_is_matched_by_reflection() {
+        let h = [[0.0, 0.0], [2.0, 0.0], [0.0, 1.0]];
+        // h mirrored in the y axis, robots listed in the order 1, 2, 0.
+        let b = [[-2.0, 0.0], [0.0, 1.0], [0.0, 0.0]];
+        let a = assign_to_points(&b, &h, &AssignOptions::default()).unwrap();
+        assert_eq!((a.slot_of_robot.clone(), a.robot_of_slot.clone()), (vec![1, 2, 0], vec![2, 0, 1]));
+        assert!(a.exhaustive && a.residual < 1e-28 && a.rms() < 1e-14);
+    }
+
+    #[test]
+    fn apply_rejects_assignments_that_are_not_inverse_permutations() {
+        let f = Formation::new(vec![Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0)], Graph::path(3).unwrap(), 0.1, &[0.05])
+            .unwrap();
+        let bad = |slot_of_robot: Vec<usize>, robot_of_slot: Vec<usize>| {
+            Assignment { slot_of_robot, robot_of_slot, residual: 0.0, exhaustive: true }.apply(&f).unwrap_err().to_string()
+        };
+        assert!(bad(vec![0, 1], vec![0, 1]).starts_with("assignment.slot_of_robot: need one entry per robot of the formation (3)"));
+        assert!(bad(vec![0, 1, 3], vec![0, 1, 2]).starts_with("assignment.slot_of_robot[2]: must be in 0..3"));
+        assert!(bad(vec![0, 1, 1], vec![0, 1, 2]).starts_with("assignment.robot_of_slot[1]: must be 2"));
+    }
+}
