@@ -12,6 +12,13 @@
 //! worker finishes the chunk it holds.
 
 use crate::error::{Error, Result};
+use crate::formation::Formation;
+use crate::rng::task_seed;
+use crate::robot::RobotParams;
+use crate::sim::{simulate, Initial, Metrics, SimOptions};
+use crate::tune::exact::tune_exact;
+use crate::tune::mmde::{tune_mmde, MmdeOptions};
+use crate::tune::{Method, TuneResult};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -116,6 +123,80 @@ where
     Ok(slots.into_iter().map(|s| s.unwrap_or_else(|| Err(Error::numerical("batch", "task never ran")))).collect())
 }
 
+/// Tunes every formation; MMDE task `i` runs with seed `task_seed(mmde.seed, i)`, which
+/// its result reports.
+pub fn tune_many(
+    formations: &[Formation],
+    method: Method,
+    mmde: &MmdeOptions,
+    options: &BatchOptions,
+    progress: &mut dyn FnMut(usize, usize),
+    should_stop: &mut dyn FnMut() -> bool,
+) -> Result<Vec<TaskResult<TuneResult>>> {
+    mmde.validate()?;
+    let task = |i: usize| match method {
+        Method::Exact => tune_exact(&formations[i]),
+        Method::Mmde => {
+            let seeded = MmdeOptions { seed: task_seed(mmde.seed, i as u64), ..mmde.clone() };
+            tune_mmde(&formations[i], &seeded, &mut || false)
+        }
+    };
+    run(formations.len(), options, task, progress, should_stop)
+}
+
+/// A formation with its gains (one `k_ij` per edge), shared by the runs that use it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimCase {
+    /// The formation.
+    pub formation: Formation,
+    /// Its gains.
+    pub gains: Vec<f64>,
+}
+
+/// One closed-loop run of a batch: which case, from where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimTask {
+    /// Index into the batch's cases.
+    pub case: usize,
+    /// Starting poses.
+    pub initial: Initial,
+}
+
+/// Simulates every task and keeps its metrics (only the first and last frames of each
+/// run are stored, so memory does not grow with the duration).
+pub fn simulate_many(
+    cases: &[SimCase],
+    tasks: &[SimTask],
+    robot: &RobotParams,
+    sim: &SimOptions,
+    options: &BatchOptions,
+    progress: &mut dyn FnMut(usize, usize),
+    should_stop: &mut dyn FnMut() -> bool,
+) -> Result<Vec<TaskResult<Metrics>>> {
+    sim.validate()?;
+    robot.validate()?;
+    for (c, case) in cases.iter().enumerate() {
+        crate::control::Controller::new(&case.formation, &case.gains, robot).map_err(|e| match e {
+            Error::InvalidInput { field, reason } => Error::invalid(format!("cases[{c}].{field}"), reason),
+            other => other,
+        })?;
+    }
+    for (t, task) in tasks.iter().enumerate() {
+        if task.case >= cases.len() {
+            return Err(Error::invalid(
+                format!("tasks[{t}].case"),
+                format!("must index one of the {} cases, got {}", cases.len(), task.case),
+            ));
+        }
+    }
+    let metrics_only = SimOptions { record_every: usize::MAX, ..sim.clone() };
+    let task = |t: usize| {
+        let (job, case) = (&tasks[t], &cases[tasks[t].case]);
+        simulate(&case.formation, &case.gains, &job.initial, robot, &metrics_only, &mut || false).map(|r| r.metrics)
+    };
+    run(tasks.len(), options, task, progress, should_stop)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,6 +237,48 @@ mod tests {
         let err = run(500, &BatchOptions { threads: 2, chunk: 4 }, noisy, &mut |_, _| {}, &mut || true).unwrap_err();
         assert!(matches!(err, Error::Interrupted { total: 500, unit: "tasks", .. }), "{err:?}");
         assert!(BatchOptions { threads: 1, chunk: 0 }.validate().is_err());
+    }
+
+    #[test]
+    fn tune_many_seeds_each_task_from_the_master_seed() {
+        let f = crate::presets::Preset::by_name("experiment2").unwrap().formation();
+        let formations = vec![f.clone(), f.clone(), f];
+        let mmde = MmdeOptions { seed: 5, generations: 20, ..MmdeOptions::default() };
+        let many = |threads| {
+            tune_many(&formations, Method::Mmde, &mmde, &BatchOptions { threads, chunk: 1 }, &mut |_, _| {}, &mut || false)
+                .unwrap()
+        };
+        let (a, b) = (many(1), many(3));
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            let (x, y) = (x.as_ref().unwrap(), y.as_ref().unwrap());
+            assert_eq!(x, y);
+            let alone = tune_mmde(&formations[i], &MmdeOptions { seed: task_seed(5, i as u64), ..mmde.clone() }, &mut || false);
+            assert_eq!(x, &alone.unwrap());
+        }
+        assert_ne!(a[0].as_ref().unwrap().k, a[1].as_ref().unwrap().k);
+    }
+
+    #[test]
+    fn simulate_many_matches_single_runs_and_checks_indices() {
+        let p = crate::presets::Preset::by_name("experiment1").unwrap();
+        let f = p.formation();
+        let case = SimCase { gains: tune_exact(&f).unwrap().k, formation: f };
+        let tasks = vec![SimTask { case: 0, initial: Initial::Given(p.start.to_vec()) }; 3];
+        let sim = SimOptions { duration: 10.0, ..SimOptions::default() };
+        let robot = RobotParams::default();
+        let quiet = BatchOptions { threads: 2, chunk: 1 };
+        let cases = std::slice::from_ref(&case);
+        let out = simulate_many(cases, &tasks, &robot, &sim, &quiet, &mut |_, _| {}, &mut || false).unwrap();
+        let alone = simulate(&case.formation, &case.gains, &tasks[0].initial, &robot, &sim, &mut || false).unwrap().metrics;
+        for m in out {
+            assert_eq!(m.unwrap(), alone);
+        }
+        let bad = vec![SimTask { case: 1, ..tasks[0].clone() }];
+        let err = simulate_many(cases, &bad, &robot, &sim, &quiet, &mut |_, _| {}, &mut || false).unwrap_err();
+        assert!(err.to_string().starts_with("tasks[0].case"));
+        let wrong_gains = [SimCase { gains: vec![1.0], ..case.clone() }];
+        let err = simulate_many(&wrong_gains, &tasks, &robot, &sim, &quiet, &mut |_, _| {}, &mut || false).unwrap_err();
+        assert!(err.to_string().starts_with("cases[0]."), "{err}");
     }
 
     #[test]

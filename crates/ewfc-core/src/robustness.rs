@@ -3,12 +3,11 @@
 //! settling-time percentiles, the closest approach over all runs and the seeds of the
 //! failures (so any failure can be replayed alone with [`RandomStart`] and that seed).
 
-use crate::batch::{self, BatchOptions};
+use crate::batch::{self, simulate_many, BatchOptions, SimCase, SimTask};
 use crate::error::{Error, Result};
-use crate::formation::Formation;
 use crate::rng::task_seed;
 use crate::robot::RobotParams;
-use crate::sim::{simulate, Initial, RandomStart, SimOptions};
+use crate::sim::{Initial, Metrics, RandomStart, SimOptions};
 
 /// Settings of a robustness study.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,7 +18,7 @@ pub struct RobustnessOptions {
     pub master_seed: u64,
     /// Box, spacing and attempts of the random layouts (its `seed` is ignored).
     pub start: RandomStart,
-    /// Simulation settings; only the first and last frames are stored per run.
+    /// Simulation settings (runs keep metrics only).
     pub sim: SimOptions,
     /// Robot model.
     pub robot: RobotParams,
@@ -94,47 +93,45 @@ pub fn summarise(outcomes: Vec<RunOutcome>) -> RobustnessReport {
     }
 }
 
-/// Simulates `formation` with `gains` from `options.runs` random starts.
-///
-/// `prepare(start)` may replace the formation and gains for a given start (slot
-/// assignment does); pass `None` to use them as they are.
+/// What a task outcome becomes in a study: a run that could not run at all (numerical
+/// trouble, a layout that cannot be placed) is a failure with its reason, not an error.
+fn outcome(seed: u64, result: batch::TaskResult<Metrics>) -> Result<RunOutcome> {
+    match result {
+        Ok(m) => Ok(RunOutcome {
+            seed,
+            success: m.success,
+            settling_time: m.settling_time,
+            min_distance: m.min_distance,
+            final_procrustes_rms: m.final_procrustes_rms,
+            error: None,
+        }),
+        Err(err @ (Error::Numerical { .. } | Error::InvalidInput { .. })) => Ok(RunOutcome {
+            seed,
+            success: false,
+            settling_time: None,
+            min_distance: f64::NAN,
+            final_procrustes_rms: f64::NAN,
+            error: Some(err.to_string()),
+        }),
+        Err(other) => Err(other),
+    }
+}
+
+/// Simulates `case` from `options.runs` random starts.
 pub fn robustness(
-    formation: &Formation,
-    gains: &[f64],
+    case: &SimCase,
     options: &RobustnessOptions,
     progress: &mut dyn FnMut(usize, usize),
     should_stop: &mut dyn FnMut() -> bool,
 ) -> Result<RobustnessReport> {
     options.start.validate()?;
-    options.sim.validate()?;
-    options.robot.validate()?;
-    // Validates the gains once, before any thread starts.
-    crate::control::Controller::new(formation, gains, &options.robot)?;
-    let sim = SimOptions { record_every: usize::MAX, ..options.sim.clone() };
-    let task = |r: usize| -> batch::TaskResult<RunOutcome> {
-        let seed = task_seed(options.master_seed, r as u64);
-        let initial = Initial::Random(RandomStart { seed, ..options.start.clone() });
-        Ok(match simulate(formation, gains, &initial, &options.robot, &sim, &mut || false) {
-            Ok(run) => RunOutcome {
-                seed,
-                success: run.metrics.success,
-                settling_time: run.metrics.settling_time,
-                min_distance: run.metrics.min_distance,
-                final_procrustes_rms: run.metrics.final_procrustes_rms,
-                error: None,
-            },
-            Err(err @ (Error::Numerical { .. } | Error::InvalidInput { .. })) => RunOutcome {
-                seed,
-                success: false,
-                settling_time: None,
-                min_distance: f64::NAN,
-                final_procrustes_rms: f64::NAN,
-                error: Some(err.to_string()),
-            },
-            Err(other) => return Err(other),
-        })
-    };
-    let results = batch::run(options.runs, &options.batch, task, progress, should_stop)?;
-    let outcomes = results.into_iter().collect::<Result<Vec<_>>>()?;
+    let seeds: Vec<u64> = (0..options.runs as u64).map(|r| task_seed(options.master_seed, r)).collect();
+    let tasks: Vec<SimTask> = seeds
+        .iter()
+        .map(|&seed| SimTask { case: 0, initial: Initial::Random(RandomStart { seed, ..options.start.clone() }) })
+        .collect();
+    let cases = std::slice::from_ref(case);
+    let results = simulate_many(cases, &tasks, &options.robot, &options.sim, &options.batch, progress, should_stop)?;
+    let outcomes = seeds.into_iter().zip(results).map(|(seed, r)| outcome(seed, r)).collect::<Result<Vec<_>>>()?;
     Ok(summarise(outcomes))
 }

@@ -1,7 +1,7 @@
 //! Robustness studies: determinism across thread counts and the statistics of
 //! Experiment 2 from random starts (the reading notes: about half end in a wrong shape).
 
-use ewfc_core::batch::BatchOptions;
+use ewfc_core::batch::{BatchOptions, SimCase};
 use ewfc_core::robustness::{robustness, summarise, RobustnessOptions, RunOutcome};
 use ewfc_core::{tune_exact, Preset, SimOptions};
 
@@ -15,11 +15,15 @@ fn options(runs: usize, threads: usize) -> RobustnessOptions {
     }
 }
 
+fn experiment2() -> SimCase {
+    let formation = Preset::by_name("experiment2").unwrap().formation();
+    SimCase { gains: tune_exact(&formation).unwrap().k, formation }
+}
+
 #[test]
 fn outcomes_are_bit_identical_on_1_2_and_8_threads() {
-    let f = Preset::by_name("experiment2").unwrap().formation();
-    let k = tune_exact(&f).unwrap().k;
-    let run = |threads| robustness(&f, &k, &options(24, threads), &mut |_, _| {}, &mut || false).unwrap();
+    let case = experiment2();
+    let run = |threads| robustness(&case, &options(24, threads), &mut |_, _| {}, &mut || false).unwrap();
     let one = run(1);
     for threads in [2, 8] {
         let other = run(threads);
@@ -36,9 +40,9 @@ fn outcomes_are_bit_identical_on_1_2_and_8_threads() {
 
 #[test]
 fn experiment2_without_assignment_often_ends_in_a_wrong_shape() {
-    let f = Preset::by_name("experiment2").unwrap().formation();
-    let k = tune_exact(&f).unwrap().k;
-    let report = robustness(&f, &k, &options(200, 0), &mut |_, _| {}, &mut || false).unwrap();
+    let case = experiment2();
+    let (f, k) = (&case.formation, &case.gains);
+    let report = robustness(&case, &options(200, 0), &mut |_, _| {}, &mut || false).unwrap();
     println!(
         "experiment2, 200 random starts: success {:.1} %, settling {:?}, min distance {:.3}",
         100.0 * report.success_rate,
@@ -51,8 +55,8 @@ fn experiment2_without_assignment_often_ends_in_a_wrong_shape() {
     // a failure replays on its own from its seed
     let seed = report.failure_seeds[0];
     let replay = ewfc_core::simulate(
-        &f,
-        &k,
+        f,
+        k,
         &ewfc_core::Initial::Random(ewfc_core::RandomStart { seed, ..Default::default() }),
         &Default::default(),
         &SimOptions { early_stop_after: Some(5.0), ..SimOptions::default() },
