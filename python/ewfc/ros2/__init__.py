@@ -1,0 +1,46 @@
+"""ROS 2 bridge of ewfc: one node drives N TurtleBot3 robots with the core's control law.
+
+- :mod:`ewfc.ros2.bridge`: the bridge node (poses in, ``cmd_vel`` out, safety,
+  diagnostics, markers), ``ewfc ros run experiment.yaml``.
+- :mod:`ewfc.ros2.fake`: a fake TurtleBot3 fleet (unicycles, motion-capture poses,
+  odometry, injectable faults, optional ``/clock``), ``ewfc ros fake experiment.yaml``.
+- :mod:`ewfc.ros2.record`: MCAP recording with ROS 2 schemas and reading a recording
+  back for :mod:`ewfc.plotting`, ``ewfc ros record`` and ``ewfc ros plot``.
+- :mod:`ewfc.ros2.logic`: the pure parts (quaternions, frames, message-type choice,
+  staleness, safety), free of ROS.
+
+Importing this package needs rclpy and the message packages: the PyPI wheels
+(``pip install 'ewfc[ros]'``) or a system ROS 2 (Humble, Jazzy, ...) sourced in the shell.
+``import ewfc`` itself never needs them.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+
+#: The Python modules this package imports, and the PyPI wheels that provide them.
+REQUIRED = {
+    "rclpy": "ros-rclpy",
+    "geometry_msgs": "ros-geometry-msgs",
+    "nav_msgs": "ros-nav-msgs",
+    "std_msgs": "ros-std-msgs",
+    "diagnostic_msgs": "ros-diagnostic-msgs",
+    "visualization_msgs": "ros-visualization-msgs",
+    "rosgraph_msgs": "ros-rosgraph-msgs",
+    "builtin_interfaces": "ros-builtin-interfaces",
+}
+
+
+def _missing() -> list[str]:
+    """The modules of :data:`REQUIRED` that cannot be imported."""
+    return [name for name in REQUIRED if importlib.util.find_spec(name) is None]
+
+
+if _missing():
+    _names = _missing()
+    raise ImportError(
+        f"ewfc.ros2 needs ROS 2 for Python; missing: {', '.join(_names)}. Install "
+        f"`pip install 'ewfc[ros]'` (the wheels {', '.join(REQUIRED[n] for n in _names)}, "
+        "with ros-rmw-fastrtps-cpp, mcap and mcap-ros2-support) or source a ROS 2 "
+        "installation (Humble, Jazzy or later) that has them."
+    )

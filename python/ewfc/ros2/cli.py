@@ -1,0 +1,115 @@
+"""``ewfc ros ...``: the bridge, the fake fleet, recording and plotting a recording.
+
+``register(subparsers)`` adds the ``ros`` command to an argparse sub-parser set; every
+sub-command stores its handler as ``run`` (``args.run(args)`` returns the exit status).
+``main(argv)`` runs ``ros`` on its own, as ``python -m ewfc.ros2``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from ewfc import InputError, NumericalError, config
+from ewfc.ros2 import logic
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from ewfc.ros2.bridge import Bridge
+    from ewfc.ros2.runtime import spin_until_stopped
+
+    experiment = config.load(args.experiment)
+    spin_until_stopped(lambda: Bridge(experiment))
+    return 0
+
+
+def _cmd_fake(args: argparse.Namespace) -> int:
+    from ewfc.ros2.fake import Faults, FakeFleet
+    from ewfc.ros2.runtime import spin_until_stopped
+
+    experiment = config.load(args.experiment)
+    faults = Faults(latency=args.latency, drop=args.drop, noise=args.noise, yaw_noise=args.yaw_noise,
+                    silent=args.silent, silent_after=args.silent_after, seed=args.seed)
+    faults.check(experiment.build_formation().n)
+    spin_until_stopped(lambda: FakeFleet(experiment, faults, rate=args.rate, clock=args.clock, speed=args.speed,
+                                         cmd_timeout=args.cmd_timeout))
+    return 0
+
+
+def _cmd_record(args: argparse.Namespace) -> int:
+    from ewfc.ros2.record import Recorder
+    from ewfc.ros2.runtime import spin_until_stopped
+
+    experiment = config.load(args.experiment)
+    cmd_type = logic.cmd_type_for(experiment.ros.cmd_type, os.environ.get("ROS_DISTRO"))
+    spin_until_stopped(lambda: Recorder(experiment, args.output, cmd_type, args.duration))
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from ewfc.ros2.record import plot_run
+
+    if not Path(args.recording).is_file():
+        raise InputError(f"{args.recording}: no such file")
+    written = plot_run(args.recording, args.out, args.stem, tuple(args.format))
+    print(f"figures: {len(written)} files in {args.out}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:  # type: ignore[type-arg]
+    """Adds ``ros`` with its sub-commands ``run``, ``fake``, ``record`` and ``plot``."""
+    ros = subparsers.add_parser("ros", help="ROS 2: drive robots (run), a fake fleet (fake), record and plot runs",
+                                description="ROS 2 bridge for TurtleBot3 robots; see docs/ros2.md.")
+    sub = ros.add_subparsers(dest="ros_command", required=True)
+
+    run = sub.add_parser("run", help="the bridge node: poses in, cmd_vel out, with the safety stops")
+    run.add_argument("experiment", help="experiment file (YAML), its ros section names topics and rates")
+    run.set_defaults(run=_cmd_run)
+
+    fake = sub.add_parser("fake", help="a fake TurtleBot3 fleet publishing motion-capture poses and odometry")
+    fake.add_argument("experiment", help="experiment file (YAML): robots, starts and topics")
+    fake.add_argument("--rate", type=float, default=100.0, help="pose and odometry rate (Hz, default 100)")
+    fake.add_argument("--cmd-timeout", type=float, default=1.0, help="stop a robot without commands this long (s, default 1)")
+    fake.add_argument("--clock", action="store_true", help="publish /clock (for use_sim_time)")
+    fake.add_argument("--speed", type=float, default=1.0, help="with --clock: sim time per wall time (default 1)")
+    faults = fake.add_argument_group("faults")
+    faults.add_argument("--latency", type=float, default=0.0, help="delay of every pose/odometry message (s)")
+    faults.add_argument("--drop", type=float, default=0.0, help="probability of dropping each message, in [0, 1)")
+    faults.add_argument("--noise", type=float, default=0.0, help="std of position noise (m)")
+    faults.add_argument("--yaw-noise", type=float, default=0.0, help="std of heading noise (rad)")
+    faults.add_argument("--silent", type=int, nargs="+", default=[], metavar="ROBOT", help="robots that stop publishing")
+    faults.add_argument("--silent-after", type=float, default=0.0, help="when the --silent robots stop (s after start)")
+    faults.add_argument("--seed", type=int, default=0, help="seed of the drops and the noise")
+    fake.set_defaults(run=_cmd_fake)
+
+    record = sub.add_parser("record", help="record poses, commands, diagnostics and markers to MCAP")
+    record.add_argument("experiment", help="experiment file (YAML) of the run")
+    record.add_argument("-o", "--output", required=True, help="MCAP file to write")
+    record.add_argument("--duration", type=float, help="stop after this long from the first message (s); default: Ctrl-C")
+    record.set_defaults(run=_cmd_record)
+
+    plot = sub.add_parser("plot", help="draw the paper's figures from a recorded MCAP")
+    plot.add_argument("recording", help="MCAP file written by `ewfc ros record`")
+    plot.add_argument("-o", "--out", default="ewfc-figures", help="output folder (default: ewfc-figures)")
+    plot.add_argument("--stem", help="file name prefix (default: the recording's name)")
+    plot.add_argument("--format", nargs="+", default=["png"], choices=["png", "svg"], help="figure formats")
+    plot.set_defaults(run=_cmd_plot)
+    return ros
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs ``ros`` sub-commands (``python -m ewfc.ros2 run experiment.yaml``); returns
+    the exit status, with a one-line message on errors."""
+    parser = argparse.ArgumentParser(prog="python -m ewfc.ros2")
+    register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["ros", *(sys.argv[1:] if argv is None else argv)])
+    try:
+        return int(args.run(args))
+    except (InputError, NumericalError, OSError, ValueError) as err:
+        print(f"ewfc: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130

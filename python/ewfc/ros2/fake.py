@@ -1,0 +1,157 @@
+"""A fake TurtleBot3 fleet: N unicycles driven by their ``cmd_vel``, for testing the
+bridge without robots.
+
+Like turtlebot3_fake_node, each robot integrates the unicycle model (eq. 1) from its
+last command, stops when no command came for ``cmd_timeout`` (1 s), and clips to the
+Waffle Pi's limits. At ``rate`` (100 Hz) it publishes what a motion-capture driver
+would (``geometry_msgs/PoseStamped`` on ``ros.pose_topic``, best effort) and
+``nav_msgs/Odometry`` on ``ros.odom_topic``, both in the ``world`` frame (the fake's
+odometry frames coincide with the world).
+
+Faults, all off by default: a fixed ``latency`` of every pose and odometry message,
+a ``drop`` probability per message, Gaussian ``noise`` on positions (m) and
+``yaw_noise`` (rad), and ``silent`` robots that stop publishing after ``silent_after``
+seconds. With ``clock`` the fleet owns the time: it publishes ``/clock``, advancing
+1/rate per tick, ``speed`` times faster than the wall clock, for nodes with
+``use_sim_time``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+
+import ewfc
+from ewfc.config import Experiment
+from ewfc.ros2 import logic, messages
+from ewfc.ros2.bridge import FRAME
+from ewfc.ros2.runtime import make_node
+
+#: TurtleBot3 Waffle Pi limits (turtlebot3_fake_node): m/s and rad/s.
+WAFFLE_PI_LIMITS = (0.26, 1.82)
+
+
+@dataclass
+class Faults:
+    """Injected faults of the fake fleet (see the module doc); seconds, metres, radians."""
+
+    latency: float = 0.0
+    drop: float = 0.0
+    noise: float = 0.0
+    yaw_noise: float = 0.0
+    silent: list[int] = field(default_factory=list)
+    silent_after: float = 0.0
+    seed: int = 0
+
+    def check(self, n: int) -> None:
+        """Raises ``ValueError`` naming the first bad setting."""
+        if self.latency < 0 or self.noise < 0 or self.yaw_noise < 0 or self.silent_after < 0:
+            raise ValueError("--latency, --noise, --yaw-noise and --silent-after must be >= 0")
+        if not 0 <= self.drop < 1:
+            raise ValueError(f"--drop: must be in [0, 1), got {self.drop}")
+        bad = [i for i in self.silent if not 0 <= i < n]
+        if bad:
+            raise ValueError(f"--silent: robot {bad[0]} does not exist (robots 0..{n - 1})")
+
+
+def initial_poses(experiment: Experiment) -> np.ndarray:
+    """The experiment's starting poses (N, 3): given, or its seeded random layout."""
+    spec = experiment.initial_spec()
+    if isinstance(spec, dict):
+        return ewfc.random_poses(experiment.build_formation().n, b=experiment.robots.b, **spec)
+    return np.array(spec, dtype=float)
+
+
+class FakeFleet:
+    """The fake fleet node for one experiment; see the module doc."""
+
+    def __init__(self, experiment: Experiment, faults: Faults | None = None, *, rate: float = 100.0,
+                 clock: bool = False, speed: float = 1.0, cmd_timeout: float = 1.0) -> None:
+        if rate <= 0 or speed <= 0 or cmd_timeout <= 0:
+            raise ValueError("--rate, --speed and --cmd-timeout must be > 0")
+        self.faults = faults or Faults()
+        self.poses = initial_poses(experiment)
+        self.n = len(self.poses)
+        self.faults.check(self.n)
+        self.rate, self.clock, self.cmd_timeout = rate, clock, cmd_timeout
+        self.topics = logic.robot_topics(experiment.ros, self.n)
+        self.cmd_type = logic.cmd_type_for(experiment.ros.cmd_type, os.environ.get("ROS_DISTRO"))
+        self.node = make_node("ewfc_fake_fleet", False)
+        self.rng = np.random.default_rng(self.faults.seed)
+        self.cmd = np.zeros((self.n, 2))
+        self.cmd_time = np.full(self.n, -np.inf)
+        self.velocity = np.zeros((self.n, 2))
+        self.queue: deque[tuple[int, Any, Any]] = deque()
+        self.pose_pubs = [self.node.create_publisher(PoseStamped, t.pose, messages.SENSOR_QOS) for t in self.topics]
+        self.odom_pubs = [self.node.create_publisher(Odometry, t.odom, messages.RELIABLE_QOS) for t in self.topics]
+        cmd_class = messages.CMD_CLASSES[self.cmd_type]
+        for i, t in enumerate(self.topics):
+            self.node.create_subscription(cmd_class, t.cmd, self._cmd_callback(i), messages.RELIABLE_QOS)
+        self.clock_pub = self.node.create_publisher(Clock, "/clock", messages.RELIABLE_QOS) if clock else None
+        self.step_ns = int(round(1e9 / rate))
+        self.now_ns = 0 if clock else self.node.get_clock().now().nanoseconds
+        self.start_ns = self.now_ns
+        self.timer = self.node.create_timer(1.0 / (rate * speed) if clock else 1.0 / rate, self.tick)
+        self.node.get_logger().info(
+            f"fake fleet of {self.n} robots, {cmd_class.__name__} on {self.topics[0].cmd} ..., poses at {rate:g} Hz"
+            + (f", publishing /clock at {speed:g}x" if clock else ""))
+
+    def _cmd_callback(self, robot: int) -> Any:
+        def callback(msg: Any) -> None:
+            self.cmd[robot] = messages.twist_of(msg)
+            self.cmd_time[robot] = self.now_ns * 1e-9
+
+        return callback
+
+    def tick(self) -> None:
+        """Advances time and the robots by one step, then publishes."""
+        last = self.now_ns
+        self.now_ns = last + self.step_ns if self.clock else self.node.get_clock().now().nanoseconds
+        if self.clock_pub is not None:
+            self.clock_pub.publish(Clock(clock=messages.stamp(self.now_ns)))
+        now = self.now_ns * 1e-9
+        self.advance((self.now_ns - last) * 1e-9, now)
+        self.publish(now)
+
+    def advance(self, dt: float, now: float) -> None:
+        """Integrates every unicycle over ``dt`` with its held command (midpoint heading)."""
+        active = (now - self.cmd_time) <= self.cmd_timeout
+        v = np.clip(np.where(active, self.cmd[:, 0], 0.0), -WAFFLE_PI_LIMITS[0], WAFFLE_PI_LIMITS[0])
+        w = np.clip(np.where(active, self.cmd[:, 1], 0.0), -WAFFLE_PI_LIMITS[1], WAFFLE_PI_LIMITS[1])
+        heading = self.poses[:, 2] + 0.5 * w * dt
+        self.poses[:, 0] += v * dt * np.cos(heading)
+        self.poses[:, 1] += v * dt * np.sin(heading)
+        self.poses[:, 2] = np.angle(np.exp(1j * (self.poses[:, 2] + w * dt)))
+        self.velocity = np.column_stack([v, w])
+
+    def publish(self, now: float) -> None:
+        """Sends the measured poses and odometry, with the faults, and what is due."""
+        f = self.faults
+        measured = self.poses + self.rng.normal(0.0, 1.0, self.poses.shape) * [f.noise, f.noise, f.yaw_noise]
+        silent = set(f.silent) if now - self.start_ns * 1e-9 >= f.silent_after else set()
+        due_ns = self.now_ns + int(round(f.latency * 1e9))
+        for i in range(self.n):
+            if i in silent:
+                continue
+            x, y, theta = measured[i]
+            v, w = self.velocity[i]
+            out = [(self.pose_pubs[i], messages.pose_stamped(x, y, theta, self.now_ns, FRAME)),
+                   (self.odom_pubs[i], messages.odometry(x, y, theta, v, w, self.now_ns, FRAME,
+                                                         self.topics[i].namespace + "/base_footprint"))]
+            for pub, msg in out:
+                if f.drop == 0 or self.rng.random() >= f.drop:
+                    self.queue.append((due_ns, pub, msg))
+        while self.queue and self.queue[0][0] <= self.now_ns:
+            _, pub, msg = self.queue.popleft()
+            pub.publish(msg)
+
+    def close(self) -> None:
+        """Stops the timer; the robots simply stop with the node."""
+        self.timer.cancel()

@@ -1,0 +1,170 @@
+"""The pure parts of the ROS 2 bridge: no rclpy, no messages, only numbers and names.
+
+Quaternions are (x, y, z, w) as in ``geometry_msgs/Quaternion``. Robots are numbered
+from 0, like their namespaces (``tb3_0``, ``tb3_1``, ...).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: ROS 2 distributions before this one take ``geometry_msgs/Twist`` on ``cmd_vel``
+#: (turtlebot3_node of Humble); this one and later take ``TwistStamped``. Distribution
+#: names are alphabetical by release, so later ones compare greater.
+FIRST_STAMPED_DISTRO = "jazzy"
+
+#: Rotation of +90 degrees about x, (x, y, z, w): maps a Y-up motion-capture frame
+#: (x, y up, z) onto ROS's Z-up frame, (x, y, z) -> (x, -z, y).
+_Y_UP_TO_Z_UP = (math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))
+
+
+def quaternion_to_yaw(x: float, y: float, z: float, w: float) -> float:
+    """Heading (rotation about z, rad, in (-pi, pi]) of the unit quaternion (x, y, z, w).
+
+    Exact for planar rotations and the z-y-x Euler yaw otherwise; the quaternion need
+    not be normalised. A zero quaternion raises ``ValueError``.
+    """
+    if x == 0.0 and y == 0.0 and z == 0.0 and w == 0.0:
+        raise ValueError("quaternion is zero, no orientation")
+    return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
+
+
+def yaw_to_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """The unit quaternion (x, y, z, w) of a rotation by ``yaw`` about z."""
+    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+
+
+def _multiply(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float, float]:
+    """Hamilton product a * b of quaternions (x, y, z, w)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    )
+
+
+def y_up_to_z_up(
+    position: tuple[float, float, float], orientation: tuple[float, float, float, float]
+) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    """A pose from a motion-capture frame set up Y-up, in ROS's Z-up convention (REP 103).
+
+    Positions map (x, y, z) -> (x, -z, y); orientations are conjugated by the same
+    rotation, so a rigid body that faced the motion-capture +x axis faces ROS +x.
+    """
+    x, y, z = position
+    r = _Y_UP_TO_Z_UP
+    r_inv = (-r[0], -r[1], -r[2], r[3])
+    return (x, -z, y), _multiply(_multiply(r, orientation), r_inv)
+
+
+def cmd_type_for(setting: str, distro: str | None) -> str:
+    """``twist`` or ``twist_stamped``: the ``cmd_vel`` message type to use.
+
+    ``setting`` is the experiment's ``ros.cmd_type``. ``auto`` picks by the ROS 2
+    distribution name (the ``ROS_DISTRO`` environment variable of a sourced ROS 2):
+    Twist up to Humble (and Iron), TwistStamped from Jazzy on, Twist when the name is
+    unknown or unset (the PyPI wheels set none).
+    """
+    if setting in ("twist", "twist_stamped"):
+        return setting
+    if setting != "auto":
+        raise ValueError(f"ros.cmd_type: must be auto, twist or twist_stamped, got {setting!r}")
+    name = (distro or "").strip().lower()
+    if name.isalpha() and name >= FIRST_STAMPED_DISTRO:
+        return "twist_stamped"
+    return "twist"
+
+
+@dataclass(frozen=True)
+class RobotTopics:
+    """The ROS names of one robot."""
+
+    namespace: str
+    pose: str
+    odom: str
+    cmd: str
+
+
+def robot_topics(ros: Any, n: int) -> list[RobotTopics]:
+    """Topic names of robots 0..n-1 from an experiment's ``ros`` section."""
+    out = []
+    for i in range(n):
+        ns = ros.namespace_template.format(i=i)
+        out.append(RobotTopics(ns, ros.pose_topic.format(i=i, ns=ns), ros.odom_topic.format(i=i, ns=ns),
+                               ros.cmd_topic.format(i=i, ns=ns)))
+    return out
+
+
+class Freshness:
+    """When each robot's pose last arrived, and which robots are stale.
+
+    Ages are measured with the bridge's own clock at arrival, not with the messages'
+    stamps: motion capture and robots may run on other computers whose clocks are not
+    synchronised. A robot that never sent a pose is stale.
+    """
+
+    def __init__(self, n: int) -> None:
+        self._arrival = np.full(n, np.nan)
+
+    def mark(self, robot: int, now: float) -> None:
+        """Robot ``robot``'s pose arrived at time ``now`` (s)."""
+        self._arrival[robot] = now
+
+    def ages(self, now: float) -> np.ndarray:
+        """Seconds since each robot's last pose; ``inf`` for one never heard from."""
+        return np.where(np.isnan(self._arrival), np.inf, now - self._arrival)
+
+    def stale(self, now: float, timeout: float) -> list[int]:
+        """Robots whose last pose is older than ``timeout`` (s), or that sent none."""
+        return [int(i) for i in np.flatnonzero(self.ages(now) > timeout)]
+
+    def never_heard(self) -> list[int]:
+        """Robots that have not sent any pose yet."""
+        return [int(i) for i in np.flatnonzero(np.isnan(self._arrival))]
+
+
+def points_b(poses: np.ndarray, b: float) -> np.ndarray:
+    """Points B (eq. 2), (N, 2), of poses (N, 3) [x, y, theta]: ``b`` ahead of the axle."""
+    poses = np.asarray(poses, dtype=float)
+    return poses[:, :2] + b * np.column_stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])])
+
+
+def closest_pair(points: np.ndarray) -> tuple[float, int, int]:
+    """Smallest distance between two of ``points`` (N, 2), and the pair (i < j)."""
+    i, j = np.triu_indices(len(points), 1)
+    d = np.linalg.norm(points[i] - points[j], axis=1)
+    k = int(np.argmin(d))
+    return float(d[k]), int(i[k]), int(j[k])
+
+
+def safety_stop(stale: list[int], min_distance: float, delta: float, margin: float) -> str | None:
+    """Why the formation must stop now, or None when it may move.
+
+    Stops for stale poses (``stale`` robots) and for two points B closer than
+    ``delta + margin``.
+    """
+    if stale:
+        return f"stale pose from robot(s) {', '.join(map(str, stale))}"
+    if min_distance < delta + margin:
+        return f"points B {min_distance:.3f} m apart, below delta + margin = {delta + margin:.3f} m"
+    return None
+
+
+def safe_commands(v: np.ndarray, w: np.ndarray, v_max: float, w_max: float) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(v, w) clipped to the limits, and whether they were finite.
+
+    Non-finite commands are replaced by zeros for every robot (the formation stops);
+    the flag tells the caller to report it.
+    """
+    v = np.asarray(v, dtype=float)
+    w = np.asarray(w, dtype=float)
+    if not (np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
+        return np.zeros_like(v), np.zeros_like(w), False
+    return np.clip(v, -v_max, v_max), np.clip(w, -w_max, w_max), True
