@@ -33,7 +33,7 @@ fn control_step(c: &mut Criterion) {
         group.throughput(Throughput::Elements((n * (n - 1) / 2) as u64));
         group.bench_with_input(BenchmarkId::new("complete", n), &poses, |b, poses| {
             b.iter(|| {
-                controller.compute(black_box(poses), &mut out).unwrap();
+                controller.compute(black_box(poses), 0.0, &mut out).unwrap();
                 black_box(&out);
             })
         });

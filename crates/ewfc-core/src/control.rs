@@ -13,6 +13,7 @@
 use crate::edge::weight;
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::formation::Formation;
+use crate::reference::ReferencePath;
 use crate::robot::{heading, point_b, RobotParams};
 
 /// Commands for all robots at one instant, with what a user needs to trust them.
@@ -65,6 +66,8 @@ pub struct Controller {
     trig: Vec<[f64; 2]>,
     /// Points B (eq. 2) of the poses last loaded.
     z: Vec<[f64; 2]>,
+    /// Optional centroid reference (see [`crate::reference`]).
+    reference: Option<ReferencePath>,
 }
 
 impl Controller {
@@ -87,7 +90,20 @@ impl Controller {
             edges.push(EdgeTerm { i: i as u32, j: j as u32, k, alpha });
         }
         let n = graph.n();
-        Ok(Controller { edges, delta: formation.delta(), params: *params, trig: vec![[1.0, 0.0]; n], z: vec![[0.0; 2]; n] })
+        Ok(Controller {
+            edges,
+            delta: formation.delta(),
+            params: *params,
+            trig: vec![[1.0, 0.0]; n],
+            z: vec![[0.0; 2]; n],
+            reference: None,
+        })
+    }
+
+    /// Adds to every robot's input the centroid term `r'(t) + κ (r(t) - c(z))` of
+    /// `reference` (see [`crate::reference`]); `None` removes it.
+    pub fn set_reference(&mut self, reference: Option<ReferencePath>) {
+        self.reference = reference;
     }
 
     /// Number of robots N.
@@ -100,9 +116,10 @@ impl Controller {
         &self.params
     }
 
-    /// Commands for `poses` (N x `[x, y, θ]`), written into `out` (resized if needed).
-    /// Bad poses give [`Error::InvalidInput`] naming `poses[i][c]`.
-    pub fn compute(&mut self, poses: &[[f64; 3]], out: &mut Command) -> Result<()> {
+    /// Commands for `poses` (N x `[x, y, θ]`) at time `t` (s; it only matters with a
+    /// reference), written into `out` (resized if needed). Bad poses give
+    /// [`Error::InvalidInput`] naming `poses[i][c]`.
+    pub fn compute(&mut self, poses: &[[f64; 3]], t: f64, out: &mut Command) -> Result<()> {
         if poses.len() != self.n() {
             return Err(Error::invalid("poses", format!("need one pose per robot ({}), got {}", self.n(), poses.len())));
         }
@@ -113,7 +130,7 @@ impl Controller {
             }
         }
         self.load(poses);
-        self.command_into(out)
+        self.command_into(t, out)
     }
 
     /// Stores the headings and the points B (eq. 2) of `poses` (finite, length N).
@@ -135,9 +152,10 @@ impl Controller {
         &self.z
     }
 
-    /// Eq. (11) edge by edge for the loaded poses, then eq. (4) and saturation per robot.
-    /// Fails with [`Error::Numerical`] (context `control`) if a command is not finite.
-    pub(crate) fn command_into(&self, out: &mut Command) -> Result<()> {
+    /// Eq. (11) edge by edge for the loaded poses, plus the reference term at time `t` if
+    /// any, then eq. (4) and saturation per robot. Fails with [`Error::Numerical`]
+    /// (context `control`) if a command is not finite.
+    pub(crate) fn command_into(&self, t: f64, out: &mut Command) -> Result<()> {
         out.resize(self.n(), self.edges.len());
         out.u.fill([0.0; 2]);
         let mut clamped = 0;
@@ -157,6 +175,16 @@ impl Controller {
             out.u[j][1] += fy;
         }
         out.clamped = clamped;
+        if let Some(reference) = &self.reference {
+            let (r, r_dot) = reference.at(t);
+            let c = centroid(&self.z);
+            let kappa = reference.gain();
+            let pull = [r_dot[0] + kappa * (r[0] - c[0]), r_dot[1] + kappa * (r[1] - c[1])];
+            for u in &mut out.u {
+                u[0] += pull[0];
+                u[1] += pull[1];
+            }
+        }
         for (r, (&trig, &u)) in self.trig.iter().zip(&out.u).enumerate() {
             let wheel = self.params.command(trig, u);
             if !(wheel.v.is_finite() && wheel.w.is_finite()) {
@@ -173,6 +201,13 @@ impl Controller {
     }
 }
 
+/// Mean of the points `z`.
+pub fn centroid(z: &[[f64; 2]]) -> [f64; 2] {
+    let n = z.len().max(1) as f64;
+    let s = z.iter().fold([0.0; 2], |s, p| [s[0] + p[0], s[1] + p[1]]);
+    [s[0] / n, s[1] / n]
+}
+
 /// Wheel commands for the current `poses` (N x `[x, y, θ]`, eqs. 2, 4, 11, 12): the
 /// pure function shared by the simulator and a real-robot bridge.
 ///
@@ -180,7 +215,7 @@ impl Controller {
 pub fn control(poses: &[[f64; 3]], formation: &Formation, gains: &[f64], params: &RobotParams) -> Result<Command> {
     let mut controller = Controller::new(formation, gains, params)?;
     let mut out = Command::default();
-    controller.compute(poses, &mut out)?;
+    controller.compute(poses, 0.0, &mut out)?;
     Ok(out)
 }
 

@@ -12,6 +12,7 @@ pub mod error;
 pub mod formation;
 pub mod graph;
 pub mod presets;
+pub mod reference;
 pub mod rng;
 pub mod robot;
 pub mod robustness;
@@ -19,11 +20,12 @@ pub mod sim;
 pub mod tune;
 
 pub use assign::{assign_slots, assign_to_points, AssignOptions, Assignment};
-pub use control::{control, Command, Controller};
+pub use control::{centroid, control, Command, Controller};
+pub use reference::{Reference, ReferencePath};
 pub use edge::{equilibrium_distance, gain_for_distance, weight, Weight, REPULSION_CAP};
 pub use error::{Error, Result};
 pub use formation::Formation;
-pub use graph::Graph;
+pub use graph::{is_infinitesimally_rigid, rigidity_matrix, rigidity_rank, Graph, RIGIDITY_RTOL};
 pub use presets::{Preset, PRESETS};
 pub use robot::{RobotParams, Saturation, Wheel};
 pub use sim::{

@@ -4,6 +4,7 @@
 //! The control law of eq. (11) only fixes distances, so a formation may end translated,
 //! rotated or mirrored; both shape errors are invariant to all three.
 
+use crate::control::centroid;
 use crate::error::{Error, Result};
 
 /// Largest `| ||a_i - a_j|| - ||b_i - b_j|| |` over all pairs `i < j` (not only edges).
@@ -70,12 +71,6 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (dx * dx + dy * dy).sqrt()
 }
 
-fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
-    let n = points.len() as f64;
-    let s = points.iter().fold([0.0; 2], |s, p| [s[0] + p[0], s[1] + p[1]]);
-    [s[0] / n, s[1] / n]
-}
-
 /// Metrics of a simulation run, all computed from every integration step (not only the
 /// recorded ones).
 #[derive(Debug, Clone, PartialEq)]
@@ -107,7 +102,12 @@ pub struct Metrics {
     pub final_time: f64,
     /// True when the run ended early because it had settled.
     pub stopped_early: bool,
-    /// Settled, and the points B never came within `δ` of each other.
+    /// Centroid of the points B at the end (m).
+    pub final_centroid: [f64; 2],
+    /// Distance of the final centroid from the reference's goal (m), with a reference.
+    pub goal_error: Option<f64>,
+    /// Settled, the points B never came within `δ` of each other, and (with a
+    /// reference) the centroid ended within the reference's tolerance of the goal.
     pub success: bool,
 }
 
@@ -206,9 +206,16 @@ impl Monitor {
         final_time: f64,
         delta: f64,
         stopped_early: bool,
+        goal: Option<([f64; 2], f64)>,
     ) -> Result<Metrics> {
         let settling_time = self.settled_since;
         let min_distance = self.min_distance;
+        let final_centroid = centroid(z);
+        let goal_error = goal.map(|(g, _)| (final_centroid[0] - g[0]).hypot(final_centroid[1] - g[1]));
+        let at_goal = match (goal_error, goal) {
+            (Some(e), Some((_, tolerance))) => e <= tolerance,
+            _ => true,
+        };
         Ok(Metrics {
             final_max_distance_error: max_distance_error(biases, z)?,
             final_procrustes_rms: procrustes_rms(biases, z)?,
@@ -223,7 +230,9 @@ impl Monitor {
             steps,
             final_time,
             stopped_early,
-            success: settling_time.is_some() && min_distance > delta,
+            final_centroid,
+            goal_error,
+            success: settling_time.is_some() && min_distance > delta && at_goal,
         })
     }
 }
@@ -242,7 +251,7 @@ mod tests {
         m.step(&[true, false, false]);
         m.step(&[true, true, false]);
         m.control_update(3);
-        let out = m.finish(&target, &target, 2, 2.0, 0.1, false).unwrap();
+        let out = m.finish(&target, &target, 2, 2.0, 0.1, false, None).unwrap();
         assert_eq!(out.settling_time, Some(1.0));
         assert_eq!((out.min_distance, out.min_distance_time, out.min_distance_pair), (0.5, 0.0, (0, 1)));
         assert_eq!(out.saturated_fraction, vec![1.0, 0.5, 0.0]);
@@ -250,7 +259,7 @@ mod tests {
         assert!(out.success);
         let mut again = m.clone();
         again.observe(3.0, &[[0.0, 0.0], [0.05, 0.0], [0.0, 1.0]]);
-        let out = again.finish(&target, &target, 3, 3.0, 0.1, false).unwrap();
+        let out = again.finish(&target, &target, 3, 3.0, 0.1, false, None).unwrap();
         assert_eq!((out.settling_time, out.success, out.min_distance_time), (None, false, 3.0));
     }
 

@@ -10,9 +10,10 @@ pub mod initial;
 pub mod integrate;
 pub mod metrics;
 
-use crate::control::{Command, Controller};
+use crate::control::{centroid, Command, Controller};
 use crate::error::{require_positive, Error, Result};
 use crate::formation::Formation;
+use crate::reference::Reference;
 use crate::robot::RobotParams;
 pub use initial::{check_barrier, Initial, RandomStart};
 pub use integrate::Integrator;
@@ -42,6 +43,9 @@ pub struct SimOptions {
     pub settle_tol: f64,
     /// Stop once the error has stayed below `settle_tol` for this long (s).
     pub early_stop_after: Option<f64>,
+    /// Where to take the formation (see [`crate::reference`]); `None` leaves the
+    /// centroid where it starts, as the paper's law does.
+    pub reference: Option<Reference>,
 }
 
 impl Default for SimOptions {
@@ -54,6 +58,7 @@ impl Default for SimOptions {
             record_every: 1,
             settle_tol: 0.02,
             early_stop_after: None,
+            reference: None,
         }
     }
 }
@@ -80,6 +85,9 @@ impl SimOptions {
             if !(hold.is_finite() && hold >= 0.0) {
                 return Err(Error::invalid("simulation.early_stop_after", format!("must be a finite number >= 0, got {hold}")));
             }
+        }
+        if let Some(r) = &self.reference {
+            r.validate()?;
         }
         if self.record_every == 0 {
             return Err(Error::invalid("simulation.record_every", "must be >= 1, got 0"));
@@ -188,6 +196,10 @@ pub fn simulate(
             format!("{frames} frames of {n} robots are too many to store; raise it (got {})", options.record_every),
         ));
     }
+    controller.load(&poses);
+    let path = options.reference.as_ref().map(|r| r.path_from(centroid(controller.points_b())));
+    let goal = path.as_ref().map(|p| (p.goal(), p.tolerance()));
+    controller.set_reference(path);
     let biases: Vec<[f64; 2]> = formation.biases().iter().map(|h| [h.x, h.y]).collect();
     let mut monitor = Monitor::new(&biases, options.settle_tol);
     let mut trajectory = Trajectory::with_capacity(frames, n);
@@ -199,7 +211,7 @@ pub fn simulate(
         controller.load(&poses);
         let settled_for = monitor.observe(t, controller.points_b());
         if step % plan.hold == 0 {
-            controller.command_into(&mut cmd).map_err(|e| match e {
+            controller.command_into(t, &mut cmd).map_err(|e| match e {
                 Error::Numerical { reason, .. } => Error::numerical(at(t), reason),
                 other => other,
             })?;
@@ -225,6 +237,6 @@ pub fn simulate(
             return Err(Error::Interrupted { completed: step, total: plan.steps, unit: "steps" });
         }
     };
-    let metrics = monitor.finish(&biases, controller.points_b(), step, step as f64 * dt, formation.delta(), stopped_early)?;
+    let metrics = monitor.finish(&biases, controller.points_b(), step, step as f64 * dt, formation.delta(), stopped_early, goal)?;
     Ok(SimResult { trajectory, metrics })
 }
