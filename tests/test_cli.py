@@ -123,3 +123,13 @@ def test_bad_experiment_files_exit_2_with_the_path(tmp_path: Path, text: str, me
         assert out.returncode == 2, out.stdout
         assert message in out.stderr and "bad.yaml" in out.stderr
         assert "Traceback" not in out.stderr
+
+
+def test_robustness_command_reports_the_study() -> None:
+    out = run("robustness", "--preset", "experiment1", "--runs", "16", "--threads", "2", "--json", "--duration", "40")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert len(report["seeds"]) == 16
+    assert report["success_rate"] == sum(report["success"]) / 16
+    text = run("robustness", "--preset", "experiment1", "--runs", "16", "--duration", "40")
+    assert "success rate:" in text.stdout and "min distance over all runs" in text.stdout

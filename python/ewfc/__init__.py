@@ -28,6 +28,7 @@ from ewfc._core import (
     random_poses,
     topology_edges,
 )
+from ewfc.batch import robustness, simulate_many, tune_many
 from ewfc.simulation import control, simulate
 from ewfc.tuning import tune
 
@@ -48,7 +49,10 @@ __all__ = [
     "presets",
     "procrustes_rms",
     "random_poses",
+    "robustness",
     "simulate",
+    "simulate_many",
     "topology_edges",
     "tune",
+    "tune_many",
 ]

@@ -1,6 +1,6 @@
 # Hand-written stubs of the Rust extension module (crates/ewfc-py); checked against the
 # built module by mypy.stubtest in tests/test_stubs.py.
-from typing import Any, final
+from typing import Any, Callable, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,9 +23,12 @@ __all__ = [
     "preset_names",
     "procrustes_rms",
     "random_poses",
+    "robustness",
     "simulate",
+    "simulate_many",
     "topology_edges",
     "tune_exact",
+    "tune_many",
     "tune_mmde",
 ]
 
@@ -105,19 +108,7 @@ def edge_weight(
     d: ArrayLike, k: float, alpha: float, delta: float
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]: ...
 def tune_exact(formation: Formation) -> TuneResult: ...
-def tune_mmde(
-    formation: Formation,
-    *,
-    generations: int = 150,
-    population: int = 30,
-    F: float = 0.5,
-    CR: float = 0.5,
-    bounds: tuple[float, float] | None = None,
-    seed: int = 0,
-    selection: str = "in_place",
-    comparison: str = "strict",
-    target: float | None = None,
-) -> TuneResult: ...
+def tune_mmde(formation: Formation, options: dict[str, Any] | None = None) -> TuneResult: ...
 def preset_names() -> list[str]: ...
 def preset_data(name: str) -> dict[str, Any]: ...
 
@@ -194,16 +185,38 @@ def simulate(
     formation: Formation,
     gains: ArrayLike,
     initial: ArrayLike | dict[str, Any],
-    *,
-    b: float = 0.08,
-    v_max: float = 0.2,
-    w_max: float = 0.9,
-    saturation: str = "clip",
-    dt: float = 0.01,
-    control_period: float | None = None,
-    duration: float = 60.0,
-    integrator: str = "euler",
-    record_every: int = 1,
-    settle_tol: float = 0.02,
-    early_stop_after: float | None = None,
+    options: dict[str, Any] | None = None,
 ) -> SimResult: ...
+def tune_many(
+    formations: list[Formation],
+    method: str = "exact",
+    mmde: dict[str, Any] | None = None,
+    *,
+    threads: int = 0,
+    chunk: int = 1,
+    progress: Callable[[int, int], object] | None = None,
+) -> list[TuneResult]: ...
+def simulate_many(
+    cases: list[tuple[Formation, ArrayLike]],
+    tasks: list[tuple[int, ArrayLike | dict[str, Any]]],
+    options: dict[str, Any] | None = None,
+    *,
+    threads: int = 0,
+    chunk: int = 16,
+    progress: Callable[[int, int], object] | None = None,
+) -> list[Metrics]: ...
+def robustness(
+    formation: Formation,
+    gains: ArrayLike,
+    *,
+    runs: int = 200,
+    seed: int = 0,
+    lo: tuple[float, float] = ...,
+    hi: tuple[float, float] = ...,
+    min_spacing: float = 0.5,
+    options: dict[str, Any] | None = None,
+    threads: int = 0,
+    chunk: int = 8,
+    progress: Callable[[int, int], object] | None = None,
+) -> dict[str, Any]: ...
+

@@ -3,7 +3,9 @@
 - ``ewfc reproduce``: the paper's four cases into a report (tables, metrics, figures).
 - ``ewfc tune``: the gains of a formation as a table or JSON.
 - ``ewfc simulate``: tune, then simulate, with figures and an animation on request.
+- ``ewfc robustness``: simulate from many seeded random starts on all cores.
 - ``ewfc init``: write a commented experiment file with the paper's defaults.
+- ``ewfc ros run|fake|record|plot`` and ``ewfc plot``: the ROS 2 side (:mod:`ewfc.ros2`).
 
 ``tune`` and ``simulate`` run on a paper preset (``--preset``), on biases read from a
 file (``--biases``) or on an experiment file (a YAML path); flags given explicitly
@@ -181,6 +183,53 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from ewfc.batch import robustness
+
+    job = _job(args)
+    gains = _gains(job)
+    box = ((-args.box / 2, -args.box / 2), (args.box / 2, args.box / 2))
+    with tqdm(total=args.runs, unit="run", file=sys.stderr, leave=False, disable=args.json) as bar:
+        def progress(done: int, total: int) -> None:
+            bar.update(done - bar.n)
+
+        report = robustness(job.formation, gains, args.runs, seed=args.runs_seed, box=box, min_spacing=args.min_spacing,
+                            threads=args.threads, progress=progress, **job.sim)
+    if args.json:
+        out = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in report.items()}
+        print(json.dumps(out, indent=2))
+        return 0
+    p = report["settling_percentiles"]
+    settle = "none settled" if p is None else f"p50 {p[0]:.1f} s, p90 {p[1]:.1f} s, max {p[2]:.1f} s"
+    print(f"{args.runs} random starts in a {args.box} m box (seed {args.runs_seed}), points B >= {args.min_spacing} m apart")
+    print(f"success rate: {report['success_rate']:.1%}; settling: {settle}")
+    print(f"min distance over all runs: {report['min_distance']:.4f} m (delta {job.formation.delta})")
+    failures = report["failure_seeds"]
+    shown = ", ".join(str(s) for s in failures[:10]) + (" ..." if len(failures) > 10 else "")
+    print(f"failures: {len(failures)}")
+    if failures:
+        print(f"failure seeds: {shown}")
+        print("replay one: ewfc.simulate(formation, gains, {'seed': SEED}) with the same box and spacing")
+    return 0
+
+
+def _cmd_ros(args: argparse.Namespace) -> int:
+    """Hands ``ewfc ros ...`` (and ``ewfc plot ...`` as ``ros plot``) to
+    :mod:`ewfc.ros2.cli`, imported only now: it needs rclpy, which ``ewfc`` itself
+    never does."""
+    try:
+        from ewfc.ros2.cli import main as ros_main
+    except ImportError as err:
+        raise InputError(str(err)) from None
+    return ros_main(args.ros_args)
+
+
+#: Commands whose arguments belong to :mod:`ewfc.ros2.cli`, and the prefix they get.
+ROS_COMMANDS = {"ros": [], "plot": ["plot"]}
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ewfc.report import reproduce
 
@@ -246,6 +295,20 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--plot", metavar="DIR", help="write the figures (PNG and SVG) into DIR")
     s.add_argument("--animate", metavar="FILE", help="write an animation (.gif, or .mp4 with ffmpeg)")
     s.set_defaults(run=_cmd_simulate)
+    b = sub.add_parser("robustness", help="simulate from many seeded random starts and report the success rate")
+    _add_job_args(b)
+    b.add_argument("--runs", type=int, default=200, help="number of random starts (default 200)")
+    b.add_argument("--runs-seed", type=int, default=0, help="master seed of the random starts (default 0)")
+    b.add_argument("--box", type=float, default=4.0, help="side of the square start box centred at 0 (m, default 4)")
+    b.add_argument("--min-spacing", type=float, default=0.5, help="minimum start distance of points B (m)")
+    b.add_argument("--threads", type=int, default=0, help="worker threads (default: all cores)")
+    b.add_argument("--duration", type=float, help="simulated time per run (s)")
+    b.add_argument("--dt", type=float, help="integration step (s)")
+    b.add_argument("--integrator", choices=["euler", "rk4"])
+    b.set_defaults(run=_cmd_robustness)
+    # Listed for --help; main() hands their arguments to ewfc.ros2.cli unparsed.
+    sub.add_parser("ros", help="ROS 2: run the bridge, a fake fleet, record and plot (see docs/ros2.md)")
+    sub.add_parser("plot", help="draw the paper's figures from a recorded run (MCAP); same as `ewfc ros plot`")
     i = sub.add_parser("init", help="write a commented experiment file with the paper's defaults")
     i.add_argument("path", nargs="?", default="experiment.yaml")
     i.add_argument("--force", action="store_true", help="overwrite an existing file")
@@ -255,7 +318,11 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ewfc`` command; returns the exit status."""
-    args = _parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in ROS_COMMANDS:
+        args = argparse.Namespace(run=_cmd_ros, ros_args=ROS_COMMANDS[argv[0]] + argv[1:])
+    else:
+        args = _parser().parse_args(argv)
     try:
         return int(args.run(args))
     except (InputError, NumericalError, OSError, ValueError) as err:

@@ -68,7 +68,7 @@ def simulate(
         start = {**RANDOM_DEFAULTS, **start}
     else:
         start = np.asarray(start, dtype=float)
-    return _core.simulate(formation, gains_of(gains), start, **{**SIM_DEFAULTS, **options})
+    return _core.simulate(formation, gains_of(gains), start, {**SIM_DEFAULTS, **options})
 
 
 def control(

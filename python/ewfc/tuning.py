@@ -58,5 +58,5 @@ def tune(formation: Formation, method: str = "exact", **options: Any) -> TuneRes
         seed = settings["seed"]
         if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
             raise InputError(f"tuning.seed: must be an integer in [0, 2**64), got {seed!r}")
-        return tune_mmde(formation, **settings)
+        return tune_mmde(formation, settings)
     raise InputError(f"tuning.method: must be one of {', '.join(METHODS)}, got {method!r}")

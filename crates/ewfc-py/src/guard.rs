@@ -1,28 +1,43 @@
-//! Running core code from Python: GIL released, Ctrl-C honoured, panics contained.
+//! Running core code from Python: GIL released, Ctrl-C honoured, progress reported,
+//! panics contained.
 
 use crate::errors;
 use ewfc_core::Error;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use std::cell::RefCell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::{Duration, Instant};
 
 /// How often a long computation re-takes the GIL to look for a pending signal.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
-/// Runs `work` with the GIL released. `work` receives a `should_stop` closure for the
-/// core's long loops: it returns true once Python has a pending signal (Ctrl-C), and the
-/// signal's exception is raised instead of the core's `Interrupted`. A panic (a bug:
-/// user input is validated before it can cause one) becomes a `RuntimeError` instead of
-/// unwinding into Python.
+/// Runs `work` with the GIL released; see [`detached_with_progress`].
 pub fn detached<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&mut dyn FnMut() -> bool) -> Result<T, Error> + Send,
 ) -> PyResult<T> {
-    let mut pending: Option<PyErr> = None;
-    let outcome = py.detach(|| {
+    detached_with_progress(py, None, |_, should_stop| work(should_stop))
+}
+
+/// Runs `work` with the GIL released. `work` receives a `progress(done, total)` closure,
+/// which calls the Python callable `progress` (if any), and a `should_stop` closure for
+/// the core's long loops: it returns true once Python has a pending signal (Ctrl-C) or
+/// the progress callback raised, and that exception is raised instead of the core's
+/// `Interrupted`. A panic (a bug: user input is validated before it can cause one)
+/// becomes a `RuntimeError` instead of unwinding into Python.
+pub fn detached_with_progress<T: Send>(
+    py: Python<'_>,
+    progress: Option<Py<PyAny>>,
+    work: impl FnOnce(&mut dyn FnMut(usize, usize), &mut dyn FnMut() -> bool) -> Result<T, Error> + Send,
+) -> PyResult<T> {
+    let (outcome, pending) = py.detach(|| {
+        let pending: RefCell<Option<PyErr>> = RefCell::new(None);
         let mut last = Instant::now();
         let mut should_stop = || {
+            if pending.borrow().is_some() {
+                return true;
+            }
             if last.elapsed() < SIGNAL_POLL {
                 return false;
             }
@@ -30,17 +45,27 @@ pub fn detached<T: Send>(
             match Python::attach(|py| py.check_signals()) {
                 Ok(()) => false,
                 Err(e) => {
-                    pending = Some(e);
+                    *pending.borrow_mut() = Some(e);
                     true
                 }
             }
         };
-        catch_unwind(AssertUnwindSafe(|| work(&mut should_stop)))
+        let mut report = |done: usize, total: usize| {
+            let Some(callback) = &progress else { return };
+            if pending.borrow().is_some() {
+                return;
+            }
+            if let Err(e) = Python::attach(|py| callback.call1(py, (done, total)).map(|_| ())) {
+                *pending.borrow_mut() = Some(e);
+            }
+        };
+        let outcome = catch_unwind(AssertUnwindSafe(|| work(&mut report, &mut should_stop)));
+        (outcome, pending.into_inner())
     });
     match outcome {
-        Ok(Ok(value)) => Ok(value),
+        Ok(Ok(value)) => pending.map_or(Ok(value), Err),
         Ok(Err(err)) => Err(match (pending, &err) {
-            (Some(signal), Error::Interrupted { .. }) => signal,
+            (Some(raised), Error::Interrupted { .. }) => raised,
             _ => errors::to_py(py, err),
         }),
         Err(panic) => {

@@ -175,7 +175,7 @@ impl PyMetrics {
     }
 }
 
-fn wrap_metrics(py: Python<'_>, m: Metrics) -> PyMetrics {
+pub fn wrap_metrics(py: Python<'_>, m: Metrics) -> PyMetrics {
     PyMetrics {
         final_max_distance_error: m.final_max_distance_error,
         final_procrustes_rms: m.final_procrustes_rms,
@@ -228,7 +228,7 @@ fn wrap_sim(py: Python<'_>, r: SimResult) -> PyResult<PySimResult> {
 
 /// Where the robots start: an (N, 3) array of poses, or a dict
 /// `{seed, lo, hi, min_spacing[, max_attempts]}` for a seeded random layout.
-fn initial(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Initial> {
+pub fn initial(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Initial> {
     if let Ok(spec) = value.cast::<PyDict>() {
         let mut start = RandomStart::default();
         for (key, item) in spec.iter() {
@@ -251,40 +251,56 @@ fn initial(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Initial> {
     Ok(Initial::Given(poses(py, "robots.initial", &array)?))
 }
 
-/// Simulates `formation` with `gains` (one k_ij per edge) from `initial`; see the
-/// Python wrapper `ewfc.simulate` for the options.
+/// Robot model and simulation settings from an options dict whose keys are those of
+/// the Python `ewfc.simulation.SIM_DEFAULTS`; missing keys take the core's defaults.
+pub fn settings(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<(RobotParams, SimOptions)> {
+    let mut robot = RobotParams::default();
+    let mut sim = SimOptions::default();
+    let mut control_period = None;
+    let mut saturation = robot.saturation.name().to_string();
+    let mut integrator = sim.integrator.name().to_string();
+    for (key, value) in options.map(|d| d.iter().collect::<Vec<_>>()).unwrap_or_default() {
+        let key: String = key.extract()?;
+        let field = match key.as_str() {
+            "b" | "v_max" | "w_max" | "saturation" => format!("robots.{key}"),
+            _ => format!("simulation.{key}"),
+        };
+        let bad = |_| input(py, &field, format!("has the wrong type: {value}"));
+        match key.as_str() {
+            "b" => robot.b = value.extract().map_err(bad)?,
+            "v_max" => robot.v_max = value.extract().map_err(bad)?,
+            "w_max" => robot.w_max = value.extract().map_err(bad)?,
+            "saturation" => saturation = value.extract().map_err(bad)?,
+            "dt" => sim.dt = value.extract().map_err(bad)?,
+            "control_period" => control_period = value.extract().map_err(bad)?,
+            "duration" => sim.duration = value.extract().map_err(bad)?,
+            "integrator" => integrator = value.extract().map_err(bad)?,
+            "record_every" => sim.record_every = value.extract().map_err(bad)?,
+            "settle_tol" => sim.settle_tol = value.extract().map_err(bad)?,
+            "early_stop_after" => sim.early_stop_after = value.extract().map_err(bad)?,
+            _ => return Err(input(py, &field, "unknown option")),
+        }
+    }
+    robot.saturation = Saturation::parse(&saturation).map_err(|e| to_py(py, e))?;
+    robot.validate().map_err(|e| to_py(py, e))?;
+    sim.integrator = Integrator::parse(&integrator).map_err(|e| to_py(py, e))?;
+    sim.control_period = control_period.unwrap_or(sim.dt);
+    sim.validate().map_err(|e| to_py(py, e))?;
+    Ok((robot, sim))
+}
+
+/// Simulates `formation` with `gains` (one k_ij per edge) from `initial` (an (N, 3)
+/// array or a random-layout dict) with `options` (see `ewfc.simulate`).
 #[pyfunction]
-#[pyo3(signature = (formation, gains, initial, *, b = 0.08, v_max = 0.2, w_max = 0.9, saturation = "clip",
-                    dt = 0.01, control_period = None, duration = 60.0, integrator = "euler", record_every = 1,
-                    settle_tol = 0.02, early_stop_after = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (formation, gains, initial, options = None))]
 fn simulate(
     py: Python<'_>,
     formation: &PyFormation,
     gains: PyArrayLike1<'_, f64, AllowTypeChange>,
     initial: &Bound<'_, PyAny>,
-    b: f64,
-    v_max: f64,
-    w_max: f64,
-    saturation: &str,
-    dt: f64,
-    control_period: Option<f64>,
-    duration: f64,
-    integrator: &str,
-    record_every: usize,
-    settle_tol: f64,
-    early_stop_after: Option<f64>,
+    options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PySimResult> {
-    let params = robot_params(py, b, v_max, w_max, saturation)?;
-    let options = SimOptions {
-        dt,
-        control_period: control_period.unwrap_or(dt),
-        duration,
-        integrator: Integrator::parse(integrator).map_err(|e| to_py(py, e))?,
-        record_every,
-        settle_tol,
-        early_stop_after,
-    };
+    let (params, options) = settings(py, options)?;
     let start = self::initial(py, initial)?;
     let k = convert::vector(&gains);
     let f = &formation.inner;

@@ -1,11 +1,12 @@
 //! Gain tuning: `tune_exact` and `tune_mmde` (Algorithm 1), returning `TuneResult`.
 
-use crate::errors::input;
+use crate::errors::{input, to_py};
 use crate::formation::{edges_array, PyFormation};
 use crate::guard::detached;
 use ewfc_core::{tune_exact as core_exact, tune_mmde as core_mmde, Comparison, MmdeOptions, Selection, TuneResult};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTuneResult>()?;
@@ -72,7 +73,7 @@ impl PyTuneResult {
     }
 }
 
-fn wrap(py: Python<'_>, r: TuneResult) -> PyResult<PyTuneResult> {
+pub fn wrap(py: Python<'_>, r: TuneResult) -> PyResult<PyTuneResult> {
     Ok(PyTuneResult {
         k: PyArray1::from_vec(py, r.k).unbind(),
         edges: edges_array(py, &r.edges)?.unbind(),
@@ -96,36 +97,50 @@ fn tune_exact(py: Python<'_>, formation: &PyFormation) -> PyResult<PyTuneResult>
     wrap(py, r)
 }
 
-/// MMDE (Algorithm 1). `selection` is `"in_place"` (default) or `"end_of_generation"`,
-/// `comparison` `"strict"` (line 39, default) or `"non_strict"` (eq. 22).
+/// MMDE settings from a dict with the keys of `ewfc.tuning.MMDE_DEFAULTS`
+/// (`generations`, `population`, `F`, `CR`, `bounds`, `seed`, `selection` = `in_place` |
+/// `end_of_generation`, `comparison` = `strict` | `non_strict`, `target`); missing keys
+/// take the paper's values, `seed` 0.
+pub fn mmde_options(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<MmdeOptions> {
+    let mut o = MmdeOptions::default();
+    for (key, value) in options.map(|d| d.iter().collect::<Vec<_>>()).unwrap_or_default() {
+        let key: String = key.extract()?;
+        let field = format!("tuning.{key}");
+        let bad = |_| input(py, &field, format!("has the wrong type: {value}"));
+        match key.as_str() {
+            "generations" => o.generations = value.extract().map_err(bad)?,
+            "population" => o.population = value.extract().map_err(bad)?,
+            "F" => o.f = value.extract().map_err(bad)?,
+            "CR" => o.cr = value.extract().map_err(bad)?,
+            "bounds" => o.bounds = value.extract().map_err(bad)?,
+            "seed" => o.seed = value.extract().map_err(bad)?,
+            "target" => o.target = value.extract().map_err(bad)?,
+            "selection" => {
+                o.selection = match value.extract::<String>().map_err(bad)?.as_str() {
+                    "in_place" => Selection::InPlace,
+                    "end_of_generation" => Selection::EndOfGeneration,
+                    other => return Err(input(py, &field, format!("must be in_place or end_of_generation, got {other:?}"))),
+                }
+            }
+            "comparison" => {
+                o.comparison = match value.extract::<String>().map_err(bad)?.as_str() {
+                    "strict" => Comparison::Strict,
+                    "non_strict" => Comparison::NonStrict,
+                    other => return Err(input(py, &field, format!("must be strict or non_strict, got {other:?}"))),
+                }
+            }
+            _ => return Err(input(py, &field, "unknown option")),
+        }
+    }
+    o.validate().map_err(|e| to_py(py, e))?;
+    Ok(o)
+}
+
+/// MMDE (Algorithm 1) with `options` as for [`mmde_options`].
 #[pyfunction]
-#[pyo3(signature = (formation, *, generations = 150, population = 30, F = 0.5, CR = 0.5, bounds = None,
-                    seed = 0, selection = "in_place", comparison = "strict", target = None))]
-#[allow(non_snake_case, clippy::too_many_arguments)]
-fn tune_mmde(
-    py: Python<'_>,
-    formation: &PyFormation,
-    generations: usize,
-    population: usize,
-    F: f64,
-    CR: f64,
-    bounds: Option<(f64, f64)>,
-    seed: u64,
-    selection: &str,
-    comparison: &str,
-    target: Option<f64>,
-) -> PyResult<PyTuneResult> {
-    let selection = match selection {
-        "in_place" => Selection::InPlace,
-        "end_of_generation" => Selection::EndOfGeneration,
-        other => return Err(input(py, "tuning.selection", format!("must be in_place or end_of_generation, got {other:?}"))),
-    };
-    let comparison = match comparison {
-        "strict" => Comparison::Strict,
-        "non_strict" => Comparison::NonStrict,
-        other => return Err(input(py, "tuning.comparison", format!("must be strict or non_strict, got {other:?}"))),
-    };
-    let options = MmdeOptions { generations, population, f: F, cr: CR, bounds, seed, selection, comparison, target };
+#[pyo3(signature = (formation, options = None))]
+fn tune_mmde(py: Python<'_>, formation: &PyFormation, options: Option<&Bound<'_, PyDict>>) -> PyResult<PyTuneResult> {
+    let options = mmde_options(py, options)?;
     let f = &formation.inner;
     let r = detached(py, |should_stop| core_mmde(f, &options, should_stop))?;
     wrap(py, r)

@@ -1,0 +1,85 @@
+"""Batches on the core's std threads: many tunings, many simulations, and robustness
+studies from random starts. Each task's seed derives from (master seed, task index), so
+results are bit-identical whatever the number of threads; the GIL is released and
+Ctrl-C stops the batch between chunks. ``progress(done, total)`` is called as chunks
+finish (the CLI feeds a progress bar with it)."""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ewfc import _core
+from ewfc._core import Formation, InputError, Metrics, TuneResult
+from ewfc.simulation import RANDOM_DEFAULTS, SIM_DEFAULTS, gains_of
+from ewfc.tuning import MMDE_DEFAULTS
+
+Progress = Callable[[int, int], object]
+
+
+def _checked(options: dict[str, Any], known: dict[str, Any], section: str) -> dict[str, Any]:
+    unknown = sorted(set(options) - set(known))
+    if unknown:
+        raise InputError(f"{section}.{unknown[0]}: unknown option (known: {', '.join(known)})")
+    return {**known, **options}
+
+
+def tune_many(
+    formations: Sequence[Formation],
+    method: str = "exact",
+    *,
+    threads: int = 0,
+    progress: Progress | None = None,
+    **mmde: Any,
+) -> list[TuneResult]:
+    """Tunes every formation. For ``mmde``, ``seed`` (default 0) is the master seed: task
+    i runs with its own seed, reported in its result, so any task can be replayed with
+    ``ewfc.tune(formations[i], "mmde", seed=result.seed)``."""
+    if method == "exact" and mmde:
+        raise InputError(f"tuning: options {', '.join(sorted(mmde))} only apply to method='mmde'")
+    settings = _checked(mmde, MMDE_DEFAULTS, "tuning")
+    settings["seed"] = settings["seed"] or 0
+    return _core.tune_many(list(formations), method, settings, threads=threads, progress=progress)
+
+
+def simulate_many(
+    cases: Sequence[tuple[Formation, TuneResult | ArrayLike]],
+    tasks: Sequence[tuple[int, ArrayLike | dict[str, Any]]],
+    *,
+    threads: int = 0,
+    progress: Progress | None = None,
+    **options: Any,
+) -> list[Metrics]:
+    """Simulates every ``(case index, initial)`` task over ``cases`` of
+    ``(formation, gains)`` and returns one :class:`ewfc.Metrics` per task (trajectories
+    are not kept). ``initial`` is an (N, 3) array or a random-layout dict."""
+    settings = _checked(options, SIM_DEFAULTS, "simulation")
+    core_cases = [(f, gains_of(g)) for f, g in cases]
+    core_tasks = [(c, {**RANDOM_DEFAULTS, **s} if isinstance(s, dict) else np.asarray(s, dtype=float)) for c, s in tasks]
+    return _core.simulate_many(core_cases, core_tasks, settings, threads=threads, progress=progress)
+
+
+def robustness(
+    formation: Formation,
+    gains: TuneResult | ArrayLike,
+    runs: int = 200,
+    *,
+    seed: int = 0,
+    box: tuple[tuple[float, float], tuple[float, float]] = ((-2.0, -2.0), (2.0, 2.0)),
+    min_spacing: float = 0.5,
+    threads: int = 0,
+    progress: Progress | None = None,
+    **options: Any,
+) -> dict[str, Any]:
+    """Simulates ``formation`` from ``runs`` seeded random starts in ``box`` (headings
+    uniform) and summarises: ``success_rate``, ``settling_percentiles`` (50th, 90th,
+    100th), ``min_distance`` over all runs, ``failure_seeds`` (replay one with
+    ``ewfc.simulate(formation, gains, {"seed": s, ...})``), and per-run arrays."""
+    settings = _checked(options, SIM_DEFAULTS, "simulation")
+    lo, hi = (tuple(float(c) for c in corner) for corner in box)
+    return _core.robustness(
+        formation, gains_of(gains), runs=runs, seed=seed, lo=lo, hi=hi, min_spacing=min_spacing,
+        options=settings, threads=threads, progress=progress,
+    )
