@@ -3,7 +3,7 @@
 use crate::convert;
 use crate::errors::{input, to_py};
 use ewfc_core::{Formation, Graph};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Point2};
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
@@ -14,28 +14,42 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// Edge list of a named topology on `n` robots (`complete`, `ring`, `path`, `star`).
-pub fn named_graph(py: Python<'_>, name: &str, n: usize) -> PyResult<Graph> {
-    let graph = match name {
-        "complete" => Graph::complete(n),
-        "ring" => Graph::ring(n),
-        "path" => Graph::path(n),
-        "star" => Graph::star(n, 0),
-        other => {
+/// Edge list of a named topology on `n` robots (`complete`, `ring`, `path`, `star`), or
+/// built from the `biases` when given (`knn:K`, `rigid`: see `ewfc_core::Graph`).
+pub fn named_graph(py: Python<'_>, name: &str, n: usize, biases: Option<&[Point2<f64>]>) -> PyResult<Graph> {
+    let graph = match (name, biases) {
+        ("complete", _) => Graph::complete(n),
+        ("ring", _) => Graph::ring(n),
+        ("path", _) => Graph::path(n),
+        ("star", _) => Graph::star(n, 0),
+        ("rigid", Some(points)) => Graph::minimally_rigid(points),
+        (knn, Some(points)) if knn.starts_with("knn:") => Graph::knn(points, knn_k(py, knn)?),
+        (from_biases, None) if from_biases == "rigid" || from_biases.starts_with("knn:") => {
+            let why = format!("{from_biases:?} is built from the biases: pass it to Formation(biases, {from_biases:?})");
+            return Err(input(py, "formation.topology", why));
+        }
+        (other, _) => {
             return Err(input(
                 py,
                 "formation.topology",
-                format!("unknown topology {other:?}; choose complete, ring, path or star, or give an edge list"),
+                format!("unknown topology {other:?}; choose complete, ring, path, star, knn:K or rigid, or give an edge list"),
             ))
         }
     };
     graph.map_err(|e| to_py(py, e))
 }
 
+/// The `K` of a `knn:K` topology name.
+fn knn_k(py: Python<'_>, name: &str) -> PyResult<usize> {
+    name["knn:".len()..]
+        .parse()
+        .map_err(|_| input(py, "formation.topology", format!("{name:?}: write knn:K with a whole number K >= 1, e.g. knn:3")))
+}
+
 /// `(M, 2)` int64 array of the edges of a named topology.
 #[pyfunction]
 fn topology_edges<'py>(py: Python<'py>, name: &str, n: usize) -> PyResult<Bound<'py, PyArray2<i64>>> {
-    edges_array(py, named_graph(py, name, n)?.edges())
+    edges_array(py, named_graph(py, name, n, None)?.edges())
 }
 
 pub fn edges_array<'py>(py: Python<'py>, edges: &[(usize, usize)]) -> PyResult<Bound<'py, PyArray2<i64>>> {
@@ -80,8 +94,8 @@ impl PyFormation {
     ) -> PyResult<Self> {
         let points = convert::points(py, "formation.biases", &biases)?;
         let graph = match edges {
-            None => named_graph(py, "complete", points.len())?,
-            Some(e) if e.is_instance_of::<PyString>() => named_graph(py, &e.extract::<String>()?, points.len())?,
+            None => named_graph(py, "complete", points.len(), None)?,
+            Some(e) if e.is_instance_of::<PyString>() => named_graph(py, &e.extract::<String>()?, points.len(), Some(&points))?,
             Some(e) => Graph::new(points.len(), convert::edges(py, "formation.edges", e)?).map_err(|err| to_py(py, err))?,
         };
         let alpha = match alpha {

@@ -4,6 +4,7 @@
 //! the GIL released (see [`guard::detached`]), and maps core errors to Python exceptions
 //! (see [`errors`]). No numerics live here.
 
+mod assign;
 mod batch;
 mod convert;
 mod edge_law;
@@ -20,6 +21,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    assign::register(m)?;
     batch::register(m)?;
     edge_law::register(m)?;
     formation::register(m)?;

@@ -1,0 +1,140 @@
+//! Slot assignment (`assign_slots`, returning `Assignment`) and the rigidity rank of a
+//! formation's graph at its biases (`rigidity_rank`).
+
+use crate::errors::{input, to_py};
+use crate::formation::PyFormation;
+use crate::guard::detached;
+use ewfc_core::error::require_positive;
+use ewfc_core::robot::{heading, point_b};
+use ewfc_core::{AssignOptions, Assignment};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyAssignment>()?;
+    m.add_function(wrap_pyfunction!(assign_slots, m)?)?;
+    m.add_function(wrap_pyfunction!(rigidity_rank, m)?)?;
+    Ok(())
+}
+
+/// Which robot takes which slot of `formation`: robot `i` (row `i` of the start) takes
+/// the formation point `h[slot_of_robot[i]]`; `robot_of_slot` is the inverse.
+/// `residual` is the Procrustes residual (m², sum of squared distances after the best
+/// translation, rotation and reflection), `rms = sqrt(residual / N)`, and `exhaustive`
+/// tells whether the optimum was found by exhaustive search.
+#[pyclass(module = "ewfc._core", name = "Assignment", frozen)]
+pub struct PyAssignment {
+    inner: Assignment,
+    /// The formation the slots belong to.
+    #[pyo3(get)]
+    formation: Py<PyFormation>,
+}
+
+#[pymethods]
+impl PyAssignment {
+    /// Slot of each robot, shape (N,), int64.
+    #[getter]
+    fn slot_of_robot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        indices(py, &self.inner.slot_of_robot)
+    }
+
+    /// Robot of each slot, shape (N,), int64.
+    #[getter]
+    fn robot_of_slot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        indices(py, &self.inner.robot_of_slot)
+    }
+
+    /// Procrustes residual of the start against the assigned shape (m²).
+    #[getter]
+    fn residual(&self) -> f64 {
+        self.inner.residual
+    }
+
+    /// `sqrt(residual / N)` (m).
+    #[getter]
+    fn rms(&self) -> f64 {
+        self.inner.rms()
+    }
+
+    /// True when found by exhaustive search (the optimum).
+    #[getter]
+    fn exhaustive(&self) -> bool {
+        self.inner.exhaustive
+    }
+
+    /// The formation relabelled for the robots: robot `i` gets bias
+    /// `h[slot_of_robot[i]]`, edge `e` joins the robots of the slots it joined, in the
+    /// same order with the same alpha, so gains tuned for `formation` apply unchanged.
+    fn apply(&self, py: Python<'_>) -> PyResult<PyFormation> {
+        let inner = self.inner.apply(&self.formation.get().inner).map_err(|e| to_py(py, e))?;
+        Ok(PyFormation { inner })
+    }
+
+    /// The assignment as a plain dict (JSON-ready), without the formation.
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("slot_of_robot", self.inner.slot_of_robot.clone())?;
+        d.set_item("robot_of_slot", self.inner.robot_of_slot.clone())?;
+        d.set_item("residual", self.inner.residual)?;
+        d.set_item("rms", self.inner.rms())?;
+        d.set_item("exhaustive", self.inner.exhaustive)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let py_bool = if self.inner.exhaustive { "True" } else { "False" };
+        format!("Assignment(slot_of_robot={:?}, rms={:.3e}, exhaustive={py_bool})", self.inner.slot_of_robot, self.inner.rms())
+    }
+}
+
+fn indices<'py>(py: Python<'py>, values: &[usize]) -> Bound<'py, PyArray1<i64>> {
+    PyArray1::from_vec(py, values.iter().map(|&v| v as i64).collect())
+}
+
+/// The points B of the start: an (N, 2) array as is, or (N, 3) poses through eq. (2).
+fn start_points(py: Python<'_>, start: &PyArrayLike2<'_, f64, AllowTypeChange>, b: f64) -> PyResult<Vec<[f64; 2]>> {
+    let rows = start.as_array();
+    match start.shape()[1] {
+        2 => Ok(rows.rows().into_iter().map(|r| [r[0], r[1]]).collect()),
+        3 => {
+            require_positive("robots.b", b).map_err(|e| to_py(py, e))?;
+            Ok(rows.rows().into_iter().map(|r| [r[0], r[1], r[2]]).map(|p| point_b(p, heading(p), b)).collect())
+        }
+        c => Err(input(
+            py,
+            "assignment.points_b",
+            format!("must have shape (N, 2) points B or (N, 3) poses [x, y, theta], got ({}, {c})", start.shape()[0]),
+        )),
+    }
+}
+
+/// Assigns the robots starting at `points` ((N, 2) points B, or (N, 3) poses whose
+/// points B are taken at distance `b`) to the slots of `formation`; exhaustive for
+/// N <= `exact_up_to`, else alignment + Kuhn-Munkres from `starts` rotations of both
+/// mirror images, at most `max_iterations` alternations each.
+#[pyfunction]
+#[pyo3(signature = (points, formation, *, b = 0.08, exact_up_to = 8, starts = 16, max_iterations = 100))]
+fn assign_slots(
+    py: Python<'_>,
+    points: PyArrayLike2<'_, f64, AllowTypeChange>,
+    formation: Bound<'_, PyFormation>,
+    b: f64,
+    exact_up_to: usize,
+    starts: usize,
+    max_iterations: usize,
+) -> PyResult<PyAssignment> {
+    let z = start_points(py, &points, b)?;
+    let options = AssignOptions { exact_up_to, starts, max_iterations };
+    let f = &formation.get().inner;
+    let inner = detached(py, |_| ewfc_core::assign_slots(&z, f, &options))?;
+    Ok(PyAssignment { inner, formation: formation.unbind() })
+}
+
+/// Rank of the rigidity matrix (M x 2N) of the formation's graph at its biases; the
+/// shape is fixed by the edge distances exactly when it equals 2N - 3.
+#[pyfunction]
+fn rigidity_rank(py: Python<'_>, formation: &PyFormation) -> PyResult<usize> {
+    let f = &formation.inner;
+    detached(py, |_| ewfc_core::rigidity_rank(f.graph(), f.biases()))
+}
