@@ -70,7 +70,7 @@ BAD_FILES = [
     ("preset-unknown", "formation: {preset: simulation3}",
      "formation.preset: must be one of simulation1, simulation2, experiment1, experiment2, got 'simulation3'"),
     # unknown keys at every level
-    ("key-top", "bogus: 1", "bogus: unknown key (known: formation, robots, tuning, simulation, ros)"),
+    ("key-top", "bogus: 1", "bogus: unknown key (known: formation, robots, tuning, simulation, ros, reference)"),
     ("key-formation", "formation: {bogus: 1}", "formation.bogus: unknown key (known: preset, biases, topology, delta, alpha)"),
     ("key-topology", "formation: {topology: {edges: [[0, 1]], k: 3}}", "formation.topology.k: unknown key (known: edges)"),
     ("key-robots", "robots: {vmax: 0.3}", "robots.vmax: unknown key (did you mean v_max?)"),
@@ -118,7 +118,7 @@ BAD_FILES = [
     ("ros-name", "ros: {odom_topic: '//{ns}/odom'}", "ros.odom_topic: '//{ns}/odom' gives '//tb3_0/odom', not a valid ROS 2 name"),
     # the file itself
     ("top-list", "- formation\n- robots",
-     "the top level must be a mapping of sections (formation, robots, tuning, simulation, ros), got ['formation', 'robots']"),
+     "the top level must be a mapping of sections (formation, robots, tuning, simulation, ros, reference), got ['formation', 'robots']"),
     ("syntax", "tuning:\n  F: [0.5\n  CR: 0.5\n", "line 3, column 5: invalid YAML: expected ',' or ']', but got ':' (while parsing a flow sequence)"),
     ("syntax-colon", "tuning:\n  F 0.5\n  CR: 0.5\n", "line 3, column 5: invalid YAML: mapping values are not allowed here"),
     ("duplicate", "tuning:\n  F: 0.5\n  F: 0.6\n", "line 3, column 3: invalid YAML: duplicate key 'F' (first on line 2)"),
@@ -324,6 +324,7 @@ def test_helpers(full: Experiment) -> None:
     assert full.sim_options() == {
         "dt": 0.005, "duration": 2.0, "control_period": 0.05, "integrator": "rk4", "record_every": 10,
         "settle_tol": 0.01, "early_stop_after": 1.5, "b": 0.1, "v_max": 0.25, "w_max": 1.2, "saturation": "scale",
+        "reference": None,
     }
     initial = full.initial_spec()
     assert isinstance(initial, np.ndarray) and initial.shape == (4, 3) and initial[2, 2] == 3.14
@@ -334,11 +335,8 @@ def test_helpers(full: Experiment) -> None:
 
 
 def test_options_drive_simulate(full: Experiment) -> None:
-    simulate = getattr(ewfc, "simulate", None)
-    if simulate is None:
-        pytest.skip("ewfc.simulate is not built yet")
     formation = full.build_formation()
-    result = simulate(formation, ewfc.tune(formation), full.initial_spec(), **full.sim_options())
+    result = ewfc.simulate(formation, ewfc.tune(formation), full.initial_spec(), **full.sim_options())
     assert result is not None
 
 
@@ -393,3 +391,13 @@ def test_barrier_pairs_are_capped() -> None:
         parse({"formation": {"biases": biases}, "robots": {"initial": {"poses": [[0, 0, 0]] * 10}}})
     assert len(info.value.problems) == config.MAX_PAIRS_SHOWN + 1
     assert info.value.problems[-1] == ("robots.initial.poses", f"and {45 - config.MAX_PAIRS_SHOWN} more pairs inside the barrier")
+
+
+def test_reference_section_becomes_the_simulate_option() -> None:
+    exp = config.parse({"reference": {"goal": [3.0, 4.0], "speed": 0.08}})
+    assert exp.sim_options()["reference"] == {"waypoints": [[3.0, 4.0]], "speed": 0.08, "gain": 0.5, "tolerance": 0.05}
+    assert config.parse({}).sim_options()["reference"] is None
+    with pytest.raises(ewfc.InputError, match=r"reference: give either goal"):
+        config.parse({"reference": {"speed": 0.1}})
+    with pytest.raises(ewfc.InputError, match=r"reference\.speed: must be > 0"):
+        config.parse({"reference": {"goal": [1.0, 1.0], "speed": 0.0}})

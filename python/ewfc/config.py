@@ -315,6 +315,30 @@ class SimulationSection(_Section):
         return period
 
 
+class ReferenceSection(_Section):
+    """Where to take the formation: the centroid of the points B follows a point that
+    walks from the start through ``waypoints`` (or to ``goal``) at ``speed``, pulled
+    with ``gain`` (see the core's ``reference`` module)."""
+
+    goal: Point | None = None
+    waypoints: Annotated[list[Point], Field(min_length=1)] | None = None
+    speed: Positive = 0.1
+    gain: Positive = 0.5
+    tolerance: Positive = 0.05
+
+    @model_validator(mode="after")
+    def _one_target(self) -> ReferenceSection:
+        """Exactly one of goal and waypoints."""
+        if (self.goal is None) == (self.waypoints is None):
+            raise ValueError("give either goal: [x, y] or waypoints: [[x, y], ...]")
+        return self
+
+    def as_option(self) -> dict[str, Any]:
+        """The ``reference`` option of ``ewfc.simulate``."""
+        points = self.waypoints if self.waypoints is not None else [self.goal]
+        return {"waypoints": points, "speed": self.speed, "gain": self.gain, "tolerance": self.tolerance}
+
+
 class RosSection(_Section):
     """The ROS 2 bridge: names (``{i}`` robot index, ``{ns}`` its namespace), rates, safety."""
 
@@ -341,6 +365,7 @@ class Experiment(_Section):
     tuning: Annotated[TuningSection, NullIsEmpty] = Field(default_factory=TuningSection)
     simulation: Annotated[SimulationSection, NullIsEmpty] = Field(default_factory=SimulationSection)
     ros: Annotated[RosSection, NullIsEmpty] = Field(default_factory=RosSection)
+    reference: ReferenceSection | None = None
 
     _base_dir: Path = PrivateAttr(default_factory=Path)
     _formation: Formation | None = PrivateAttr(default=None)
@@ -377,6 +402,7 @@ class Experiment(_Section):
             "v_max": r.v_max,
             "w_max": r.w_max,
             "saturation": r.saturation,
+            "reference": None if self.reference is None else self.reference.as_option(),
         }
 
     def initial_spec(self) -> np.ndarray | dict[str, Any]:
@@ -743,4 +769,13 @@ ros:
   use_sim_time: false
   markers: true                      # visualization_msgs/MarkerArray for RViz and Foxglove
   diagnostics_topic: /ewfc/diagnostics
+
+# Placing the formation (optional; without it the centroid stays where it starts):
+# the centroid of the points B follows a point walking from the start to the goal, or
+# through the waypoints, at `speed`; `gain` (1/s) pulls the centroid onto it.
+# reference:
+#   goal: [3.0, 4.0]                 # or waypoints: [[2, 0], [2, 2], [0, 2]]
+#   speed: 0.1                       # m/s, keep it well below v_max
+#   gain: 0.5                        # 1/s: time constant 1/gain
+#   tolerance: 0.05                  # success needs the final centroid this close (m)
 """

@@ -29,6 +29,7 @@ SIM_DEFAULTS: dict[str, Any] = {
     "record_every": 1,
     "settle_tol": 0.02,
     "early_stop_after": None,
+    "reference": None,
 }
 
 #: The default random layout: the reading notes' 4 m x 4 m box, points B 0.5 m apart.
@@ -55,6 +56,10 @@ def simulate(
     :data:`RANDOM_DEFAULTS`), or None for that default layout. Options and defaults are
     in :data:`SIM_DEFAULTS` (``saturation`` is ``clip``, ``scale`` or ``off``;
     ``integrator`` ``euler`` or ``rk4``; ``control_period`` None means every step).
+    ``reference`` places the formation: ``{"goal": [x, y]}`` or ``{"waypoints": [[x, y],
+    ...]}`` with ``speed`` (0.1 m/s), ``gain`` (0.5 1/s) and ``tolerance`` (0.05 m); the
+    centroid of the points B follows a point walking there from the start (see the
+    core's ``reference`` module).
     Starts with two points B within delta raise :class:`ewfc.InputError`; a state that
     leaves the finite numbers raises :class:`ewfc.NumericalError` with the time.
     """

@@ -6,9 +6,7 @@ use crate::convert;
 use crate::errors::{input, to_py};
 use crate::formation::PyFormation;
 use crate::guard::detached;
-use ewfc_core::{
-    Initial, Integrator, Metrics, RandomStart, RobotParams, Saturation, SimOptions, SimResult,
-};
+use ewfc_core::{Initial, Integrator, Metrics, RandomStart, Reference, RobotParams, Saturation, SimOptions, SimResult};
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -140,6 +138,8 @@ pub struct PyMetrics {
     steps: usize,
     final_time: f64,
     stopped_early: bool,
+    final_centroid: (f64, f64),
+    goal_error: Option<f64>,
     success: bool,
 }
 
@@ -161,6 +161,8 @@ impl PyMetrics {
         d.set_item("steps", self.steps)?;
         d.set_item("final_time", self.final_time)?;
         d.set_item("stopped_early", self.stopped_early)?;
+        d.set_item("final_centroid", self.final_centroid)?;
+        d.set_item("goal_error", self.goal_error)?;
         d.set_item("success", self.success)?;
         Ok(d)
     }
@@ -190,6 +192,8 @@ pub fn wrap_metrics(py: Python<'_>, m: Metrics) -> PyMetrics {
         steps: m.steps,
         final_time: m.final_time,
         stopped_early: m.stopped_early,
+        final_centroid: (m.final_centroid[0], m.final_centroid[1]),
+        goal_error: m.goal_error,
         success: m.success,
     }
 }
@@ -236,8 +240,8 @@ pub fn initial(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Initial> {
             let bad = |_| input(py, &format!("robots.initial.{key}"), format!("has the wrong type: {item}"));
             match key.as_str() {
                 "seed" => start.seed = item.extract().map_err(bad)?,
-                "lo" => start.lo = <[f64; 2]>::from(item.extract::<(f64, f64)>().map_err(bad)?),
-                "hi" => start.hi = <[f64; 2]>::from(item.extract::<(f64, f64)>().map_err(bad)?),
+                "lo" => start.lo = item.extract().map_err(bad)?,
+                "hi" => start.hi = item.extract().map_err(bad)?,
                 "min_spacing" => start.min_spacing = item.extract().map_err(bad)?,
                 "max_attempts" => start.max_attempts = item.extract().map_err(bad)?,
                 other => return Err(input(py, &format!("robots.initial.{other}"), "unknown key (known: seed, lo, hi, min_spacing, max_attempts)")),
@@ -249,6 +253,28 @@ pub fn initial(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Initial> {
         .extract()
         .map_err(|_| input(py, "robots.initial", "must be an (N, 3) array of poses [x, y, theta] or a random-layout dict"))?;
     Ok(Initial::Given(poses(py, "robots.initial", &array)?))
+}
+
+/// A centroid reference from a dict `{waypoints: [[x, y], ...], speed, gain, tolerance}`
+/// (or `goal: [x, y]` for one waypoint); speed 0.1 m/s, gain 0.5 1/s and tolerance 0.05 m
+/// by default.
+fn reference(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Reference> {
+    let spec = value.cast::<PyDict>().map_err(|_| input(py, "reference", "must be a dict with waypoints or goal"))?;
+    let mut r = Reference { waypoints: Vec::new(), speed: 0.1, gain: 0.5, tolerance: 0.05 };
+    for (key, item) in spec.iter() {
+        let key: String = key.extract()?;
+        let field = format!("reference.{key}");
+        let bad = |_| input(py, &field, format!("has the wrong type: {item}"));
+        match key.as_str() {
+            "waypoints" => r.waypoints = item.extract().map_err(bad)?,
+            "goal" => r.waypoints = vec![item.extract().map_err(bad)?],
+            "speed" => r.speed = item.extract().map_err(bad)?,
+            "gain" => r.gain = item.extract().map_err(bad)?,
+            "tolerance" => r.tolerance = item.extract().map_err(bad)?,
+            _ => return Err(input(py, &field, "unknown key (known: waypoints, goal, speed, gain, tolerance)")),
+        }
+    }
+    Ok(r)
 }
 
 /// Robot model and simulation settings from an options dict whose keys are those of
@@ -278,6 +304,8 @@ pub fn settings(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult
             "record_every" => sim.record_every = value.extract().map_err(bad)?,
             "settle_tol" => sim.settle_tol = value.extract().map_err(bad)?,
             "early_stop_after" => sim.early_stop_after = value.extract().map_err(bad)?,
+            "reference" if value.is_none() => sim.reference = None,
+            "reference" => sim.reference = Some(reference(py, &value)?),
             _ => return Err(input(py, &field, "unknown option")),
         }
     }
