@@ -186,7 +186,11 @@ pub fn assign_to_points(points_b: &[[f64; 2]], targets: &[[f64; 2]], options: &A
     }
     let assigned: Vec<[f64; 2]> = slot_of_robot.iter().map(|&s| targets[s]).collect();
     let rms = procrustes_rms(&assigned, points_b)?;
-    Ok(Assignment { slot_of_robot, robot_of_slot, residual: rms * rms * points_b.len() as f64, exhaustive })
+    let residual = rms * rms * points_b.len() as f64;
+    if !residual.is_finite() {
+        return Err(Error::numerical("slot assignment", format!("the residual overflowed ({residual}): coordinates too large")));
+    }
+    Ok(Assignment { slot_of_robot, robot_of_slot, residual, exhaustive })
 }
 
 /// A complex number `re + i im` as `[re, im]`.
@@ -358,6 +362,15 @@ mod tests {
         assert!(e.starts_with("assignment.points_b[1].x: must be a finite number"), "{e}");
         let e = assign_to_points(&[[0.0, 0.0], [1.0, 0.0]], &[[0.0, f64::INFINITY], [1.0, 0.0]], &o).unwrap_err().to_string();
         assert!(e.starts_with("assignment.targets[0].y"), "{e}");
+    }
+
+    #[test]
+    fn overflowing_coordinates_are_a_numerical_error() {
+        let huge = [[0.0, 0.0], [1e200, 0.0], [0.0, 1e200]];
+        for exact_up_to in [0, 8] {
+            let e = assign_to_points(&huge, &huge, &AssignOptions { exact_up_to, ..Default::default() }).unwrap_err();
+            assert!(e.to_string().starts_with("numerical error in slot assignment"), "{e}");
+        }
     }
 
     #[test]
