@@ -16,7 +16,7 @@ Importing this package needs rclpy and the message packages: the PyPI wheels
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 
 #: The Python modules this package imports, and the PyPI wheels that provide them.
 REQUIRED = {
@@ -33,11 +33,17 @@ REQUIRED = {
 
 def _missing() -> list[str]:
     """The modules of :data:`REQUIRED` that cannot be imported."""
-    return [name for name in REQUIRED if importlib.util.find_spec(name) is None]
+    missing = []
+    for name in REQUIRED:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            missing.append(name)
+    return missing
 
 
-if _missing():
-    _names = _missing()
+_names = _missing()
+if _names:
     raise ImportError(
         f"ewfc.ros2 needs ROS 2 for Python; missing: {', '.join(_names)}. Install "
         f"`pip install 'ewfc[ros]'` (the wheels {', '.join(REQUIRED[n] for n in _names)}, "

@@ -86,7 +86,7 @@ class Bridge:
         self.topics = logic.robot_topics(ros, self.n)
         distro = os.environ.get("ROS_DISTRO") if distro is None else distro
         self.cmd_type = logic.cmd_type_for(ros.cmd_type, distro)
-        self.robot_options = {"b": robots.b, "v_max": robots.v_max, "w_max": robots.w_max,
+        self.robot_options: dict[str, Any] = {"b": robots.b, "v_max": robots.v_max, "w_max": robots.w_max,
                               "saturation": robots.saturation}
         self.node = make_node("ewfc_bridge", ros.use_sim_time)
         self.log = self.node.get_logger()
@@ -99,7 +99,7 @@ class Bridge:
         self._closed = False
 
         cmd_class = messages.CMD_CLASSES[self.cmd_type]
-        self.cmd_pubs = [self.node.create_publisher(cmd_class, t.cmd, messages.RELIABLE_QOS) for t in self.topics]
+        self.cmd_pubs: list[Any] = [self.node.create_publisher(cmd_class, t.cmd, messages.RELIABLE_QOS) for t in self.topics]
         pose_class, names = (PoseStamped, [t.pose for t in self.topics]) if ros.pose_source == "pose" \
             else (Odometry, [t.odom for t in self.topics])
         self.input_topics = names

@@ -140,12 +140,12 @@ def _class_of(name: str) -> type:
     return getattr(importlib.import_module(f"{package}.msg"), message)  # type: ignore[no-any-return]
 
 
-def msgdef(cls: type) -> str:
+def msgdef(cls: Any) -> str:
     """The ``ros2msg`` schema text of ``cls``: its fields, then every nested type once
     after a ``MSG: pkg/Name`` separator, as rosbag2 writes MCAP schemas."""
     sections: list[str] = []
     seen: set[str] = set()
-    pending: list[tuple[str | None, type]] = [(None, cls)]
+    pending: list[tuple[str | None, Any]] = [(None, cls)]
     while pending:
         name, current = pending.pop(0)
         lines = []

@@ -18,15 +18,19 @@ from __future__ import annotations
 import json
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
-from mcap.reader import make_reader
-from mcap.well_known import MessageEncoding, SchemaEncoding
-from mcap.writer import Writer
-from mcap_ros2.decoder import DecoderFactory
+try:
+    from mcap.reader import make_reader
+    from mcap.well_known import MessageEncoding, SchemaEncoding
+    from mcap.writer import Writer
+    from mcap_ros2.decoder import DecoderFactory
+except ImportError as err:  # pragma: no cover - depends on the installation
+    raise ImportError(f"recording and plotting ROS 2 runs need mcap and mcap-ros2-support "
+                      f"(pip install mcap mcap-ros2-support): {err}") from None
 from nav_msgs.msg import Odometry
 from visualization_msgs.msg import MarkerArray
 
@@ -34,7 +38,7 @@ import ewfc
 from ewfc.config import Experiment
 from ewfc.ros2 import logic, messages
 from ewfc.ros2.bridge import marker_topic
-from ewfc.ros2.runtime import Stop, make_node
+from ewfc.ros2.runtime import make_node, request_stop
 
 #: Name of the metadata record with the run's settings.
 METADATA = "ewfc"
@@ -121,7 +125,7 @@ class Recorder:
     def _check_duration(self) -> None:
         assert self.duration is not None
         if self.first_ns is not None and self.node.get_clock().now().nanoseconds - self.first_ns >= self.duration * 1e9:
-            raise Stop("duration reached")
+            request_stop()
 
     def close(self) -> None:
         """Finishes the MCAP file (summary and index) and reports the counts."""
@@ -225,5 +229,5 @@ def plot_run(path: str | Path, out_dir: str | Path, stem: str | None = None, for
 
     run = read_run(path)
     meta = run.meta
-    return plotting.save_all(run, run.formation, [], out_dir, stem or Path(path).stem, meta["v_max"], meta["w_max"],
+    return plotting.save_all(cast(Any, run), run.formation, [], out_dir, stem or Path(path).stem, meta["v_max"], meta["w_max"],
                              meta["delta"], formats)

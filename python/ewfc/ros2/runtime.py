@@ -3,13 +3,15 @@
 rclpy's own signal handlers shut the context down at once, after which nothing can be
 published; ewfc nodes must publish zero commands first. So rclpy is initialised without
 signal handlers (``SignalHandlerOptions.NO``, rclpy's ``init`` since Galactic), SIGINT
-and SIGTERM end the spin loop, and the node's ``close()`` runs while the context is
-still alive.
+and SIGTERM only set a flag (raising from a handler could land inside a call into
+rclpy's C++ layer), the spin loop ends at its next turn, and the node's ``close()``
+runs while the context is still alive.
 """
 
 from __future__ import annotations
 
 import signal
+import threading
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -24,8 +26,12 @@ from rclpy.signals import SignalHandlerOptions
 SPIN_TIMEOUT = 0.1
 
 
-class Stop(Exception):
-    """Raised in the spin loop by SIGINT or SIGTERM, or by a node that is done."""
+_STOP = threading.Event()
+
+
+def request_stop() -> None:
+    """Ends :func:`spin_until_stopped` at its next turn (a node that is done calls it)."""
+    _STOP.set()
 
 
 class Closable(Protocol):
@@ -41,31 +47,26 @@ def make_node(name: str, use_sim_time: bool) -> Node:
     return Node(name, parameter_overrides=[Parameter("use_sim_time", Parameter.Type.BOOL, use_sim_time)])
 
 
-def _raise_stop(signum: int, _frame: Any) -> None:
-    raise Stop(signal.Signals(signum).name)
+def _on_signal(_signum: int, _frame: Any) -> None:
+    request_stop()
 
 
 def spin_until_stopped(build: Callable[[], Closable]) -> None:
-    """Initialises rclpy, builds the node with ``build()``, spins until a signal or
-    :class:`Stop`, then calls ``close()`` and shuts rclpy down."""
+    """Initialises rclpy, builds the node with ``build()``, spins until SIGINT, SIGTERM
+    or :func:`request_stop`, then calls ``close()`` and shuts rclpy down."""
+    _STOP.clear()
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    previous = {s: signal.signal(s, _raise_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     runner: Closable | None = None
     try:
         runner = build()
         executor = SingleThreadedExecutor()
         executor.add_node(runner.node)
-        try:
-            while rclpy.ok():
-                executor.spin_once(timeout_sec=SPIN_TIMEOUT)
-        except Stop:
-            pass
-    except Stop:
-        pass
+        while rclpy.ok() and not _STOP.is_set():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
     finally:
         try:
             if runner is not None:
-                signal.signal(signal.SIGINT, signal.SIG_IGN)
                 runner.close()
                 runner.node.destroy_node()
         finally:
