@@ -20,26 +20,32 @@ pub fn tune_exact(formation: &Formation) -> Result<TuneResult> {
             other => other,
         })
     };
+    // Eq. (18) at the solution, summed in edge order as `objective` does (same bits),
+    // while each chunk's gains are still at hand.
+    let mut sum_error2 = 0.0;
     // `LANES` edges at a time (same bits as one by one), the rest one by one.
     let mut chunks = desired.chunks_exact(LANES);
     for (c, chunk) in chunks.by_ref().enumerate() {
         let gaps = std::array::from_fn(|l| chunk[l] - delta);
-        match gains_for_gaps(gaps) {
-            Some(ks) => k.extend_from_slice(&ks),
+        let ks = match gains_for_gaps(gaps) {
+            Some(ks) => ks,
             None => {
-                for e in c * LANES..(c + 1) * LANES {
-                    k.push(exact_inverse(e)?);
+                let mut ks = [0.0; LANES];
+                for (l, kl) in ks.iter_mut().enumerate() {
+                    *kl = exact_inverse(c * LANES + l)?;
                 }
+                ks
             }
+        };
+        for (&d_star, &ke) in chunk.iter().zip(&ks) {
+            sum_error2 += edge_error2(d_star, delta, ke);
         }
+        k.extend_from_slice(&ks);
     }
     for e in desired.len() - chunks.remainder().len()..desired.len() {
-        k.push(exact_inverse(e)?);
-    }
-    // Eq. (18) at the solution, summed in edge order as `objective` does (same bits).
-    let mut sum_error2 = 0.0;
-    for (&d_star, &ke) in desired.iter().zip(&k) {
-        sum_error2 += edge_error2(d_star, delta, ke);
+        let ke = exact_inverse(e)?;
+        sum_error2 += edge_error2(desired[e], delta, ke);
+        k.push(ke);
     }
     let f_best = sum_error2 / desired.len() as f64;
     Ok(TuneResult {
@@ -55,4 +61,22 @@ pub fn tune_exact(formation: &Formation) -> Result<TuneResult> {
         termination: Termination::Solved,
         bounds: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets::Preset;
+    use crate::tune::objective::objective;
+
+    #[test]
+    fn chunked_solve_matches_edge_by_edge_and_the_objective_bit_for_bit() {
+        // 10 edges: two chunks of `LANES` and a remainder.
+        let f = Preset::by_name("experiment2").unwrap().formation();
+        let r = tune_exact(&f).unwrap();
+        for (&d, &k) in f.desired_distances().iter().zip(&r.k) {
+            assert_eq!(k.to_bits(), gain_for_distance(d, f.delta()).unwrap().to_bits());
+        }
+        assert_eq!(r.f_best.to_bits(), objective(&f, &r.k).unwrap().to_bits());
+    }
 }
