@@ -137,12 +137,14 @@ class Observer:
 class Run:
     """The fake fleet, optionally the recorder, and the bridge, as child processes."""
 
-    def __init__(self, tmp: Path, exp: dict[str, Any], fake_args: tuple[str, ...] = (), record: Path | None = None):
+    def __init__(self, tmp: Path, exp: dict[str, Any], fake_args: tuple[str, ...] | None = (),
+                 record: Path | None = None):
         self.tmp = tmp
         path = tmp / "experiment.yaml"
         path.write_text(yaml.safe_dump(exp))
         self.procs: dict[str, subprocess.Popen[bytes]] = {}
-        self._start("fake", "fake", str(path), "--clock", "--speed", str(SPEED), *fake_args)
+        if fake_args is not None:  # None: no fleet at all
+            self._start("fake", "fake", str(path), "--clock", "--speed", str(SPEED), *fake_args)
         if record is not None:
             self._start("record", "record", str(path), "-o", str(record))
         self._start("bridge", "run", str(path))
@@ -184,7 +186,7 @@ def launch(context: Any, tmp_path: Path) -> Iterator[Callable[..., tuple[Run, Ob
     """Starts a run and its observer; stops both after the test."""
     started: list[tuple[Run, Observer]] = []
 
-    def start(exp: dict[str, Any], fake_args: tuple[str, ...] = (), record: Path | None = None,
+    def start(exp: dict[str, Any], fake_args: tuple[str, ...] | None = (), record: Path | None = None,
               watch_poses: tuple[str, ...] = ()) -> tuple[Run, Observer]:
         n = len(exp["robots"]["initial"]["poses"])
         observer = Observer(context, n, exp["ros"]["cmd_type"], watch_poses)
@@ -308,3 +310,29 @@ def test_sigint_sends_zero_commands(launch: Any) -> None:
     with observer.lock:
         before = [c[-2] for c in observer.cmds]
     assert any(math.hypot(v, w) > 0 for _, v, w in before)
+
+
+def test_missing_topics_wait_with_zero_commands(launch: Any) -> None:
+    exp = experiment("experiment1", "twist_stamped", "pose")
+    exp["ros"]["use_sim_time"] = False
+    run, observer = launch(exp, fake_args=None)
+    observer.wait_for("zero commands", lambda: all(len(c) > 5 for c in observer.cmds))
+    with observer.lock:
+        assert all(v == 0.0 and w == 0.0 for c in observer.cmds for _, v, w in c)
+        assert observer.diagnostics[-1]["state"] == "waiting"
+        assert observer.diagnostics[-1]["reason"] == "no pose yet from robot(s) 0,1,2"
+    assert "waiting for poses on /vrpn_mocap/tb3_0/pose, /vrpn_mocap/tb3_1/pose" in run.log("bridge")
+    stop_bridge_expect_zeros(run, observer)
+
+
+def test_points_b_within_delta_plus_margin_stop(launch: Any) -> None:
+    exp = experiment("experiment1", "twist", "pose")
+    exp["robots"]["initial"]["poses"] = [[-1.0, -1.0, 0.0], [-0.82, -1.0, 0.0], [0.2, 1.2, -1.5]]  # B 0.18 m apart
+    run, observer = launch(exp)
+    observer.wait_for("the stop", lambda: any(d["state"] == "stopped" for d in observer.diagnostics))
+    time.sleep(1.0)
+    with observer.lock:
+        stopped = [d for d in observer.diagnostics if d["state"] == "stopped"]
+        assert all(d["state"] != "running" for d in observer.diagnostics)
+        assert all(v == 0.0 and w == 0.0 for c in observer.cmds for _, v, w in c)
+    assert "below delta + margin = 0.200 m" in stopped[-1]["reason"] and stopped[-1]["min_pair"] == "0,1"

@@ -24,6 +24,7 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 try:
+    from mcap.exceptions import McapError
     from mcap.reader import make_reader
     from mcap.well_known import MessageEncoding, SchemaEncoding
     from mcap.writer import Writer
@@ -140,18 +141,25 @@ def read_messages(path: str | Path, topics: list[str] | None = None) -> dict[str
     out: dict[str, list[tuple[float, Any]]] = {}
     with open(path, "rb") as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
-        for _, channel, message, decoded in reader.iter_decoded_messages(topics=topics):
-            out.setdefault(channel.topic, []).append((message.log_time * 1e-9, decoded))
+        try:
+            for _, channel, message, decoded in reader.iter_decoded_messages(topics=topics):
+                out.setdefault(channel.topic, []).append((message.log_time * 1e-9, decoded))
+        except McapError as err:
+            raise ValueError(f"{path}: not a readable MCAP file: {err}") from None
     return out
 
 
 def read_metadata(path: str | Path) -> dict[str, Any]:
     """The ``ewfc`` metadata of a recording, JSON values decoded."""
     with open(path, "rb") as stream:
-        for record in make_reader(stream).iter_metadata():
-            if record.name == METADATA:
-                return {k: v if k in ("pose_source", "diagnostics_topic", "cmd_type") else json.loads(v)
-                        for k, v in record.metadata.items()}
+        try:
+            records = list(make_reader(stream).iter_metadata())
+        except McapError as err:
+            raise ValueError(f"{path}: not a readable MCAP file: {err}") from None
+    for record in records:
+        if record.name == METADATA:
+            return {k: v if k in ("pose_source", "diagnostics_topic", "cmd_type") else json.loads(v)
+                    for k, v in record.metadata.items()}
     raise ValueError(f"{path}: no '{METADATA}' metadata; not recorded by `ewfc ros record`")
 
 

@@ -1,0 +1,55 @@
+"""``python -m ewfc.ros2``: sub-commands, and one-line errors without a traceback."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from ewfc.ros2 import cli  # noqa: E402
+
+ENV = {**os.environ, "ROS_DOMAIN_ID": str(1 + os.getpid() % 101), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+
+
+def ros2(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "ewfc.ros2", *args], capture_output=True, text=True, env=ENV,
+                          timeout=60)
+
+
+def test_register_adds_the_ros_commands() -> None:
+    parser = argparse.ArgumentParser(prog="ewfc")
+    cli.register(parser.add_subparsers(dest="command"))
+    for argv in (["ros", "run", "x.yaml"], ["ros", "fake", "x.yaml", "--drop", "0.2"],
+                 ["ros", "record", "x.yaml", "-o", "r.mcap"], ["ros", "plot", "r.mcap"]):
+        assert callable(parser.parse_args(argv).run)
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (("run", "missing.yaml"), "ewfc: error: missing.yaml: cannot read the file"),
+    (("plot", "missing.mcap"), "ewfc: error: missing.mcap: no such file"),
+])
+def test_errors_are_one_line(args: tuple[str, ...], message: str) -> None:
+    out = ros2(*args)
+    assert out.returncode == 2
+    assert out.stderr.startswith(message) and len(out.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in out.stderr
+
+
+def test_bad_fault_setting(tmp_path: Path) -> None:
+    exp = tmp_path / "e.yaml"
+    exp.write_text("formation: {preset: experiment1}\n")
+    out = ros2("fake", str(exp), "--silent", "7")
+    assert out.returncode == 2 and out.stderr.strip() == "ewfc: error: --silent: robot 7 does not exist (robots 0..2)"
+
+
+def test_plot_of_a_file_that_is_not_mcap(tmp_path: Path) -> None:
+    bad = tmp_path / "run.mcap"
+    bad.write_text("not mcap")
+    out = ros2("plot", str(bad))
+    assert out.returncode == 2 and "Traceback" not in out.stderr and len(out.stderr.strip().splitlines()) == 1
