@@ -249,12 +249,7 @@ impl Graph {
 /// Rigidity matrix (M x 2N) of `graph` at `points`: row `e` of edge `(i, j)` holds
 /// `p_i - p_j` in columns `2i, 2i+1` and `p_j - p_i` in columns `2j, 2j+1`.
 pub fn rigidity_matrix(graph: &Graph, points: &[Point2<f64>]) -> Result<DMatrix<f64>> {
-    if check_points(points)? != graph.n() {
-        return Err(Error::invalid(
-            "formation.biases",
-            format!("the graph has {} robots but {} points were given", graph.n(), points.len()),
-        ));
-    }
+    check_framework(graph, points)?;
     let mut r = DMatrix::zeros(graph.m(), 2 * graph.n());
     for (e, &(i, j)) in graph.edges().iter().enumerate() {
         let d = points[i] - points[j];
@@ -269,8 +264,20 @@ pub fn rigidity_matrix(graph: &Graph, points: &[Point2<f64>]) -> Result<DMatrix<
 /// Rank of the [`rigidity_matrix`] at `points`, from its singular values (nalgebra SVD)
 /// with the relative tolerance [`RIGIDITY_RTOL`]. At most 2N - 3; equal to it exactly
 /// when the framework is infinitesimally rigid, so that the distances on the edges fix
-/// the shape up to translation, rotation and reflection. Costs `O(M N²)`.
+/// the shape up to translation, rotation and reflection. Costs `O(M N²)`, except for a
+/// complete graph: a complete framework is rigid exactly when its points span the
+/// plane, so its rank is 2N - 3, or N - 1 when the points are collinear, found in O(N)
+/// from the singular values of the centred N x 2 point matrix.
 pub fn rigidity_rank(graph: &Graph, points: &[Point2<f64>]) -> Result<usize> {
+    let n = graph.n();
+    if graph.m() == n * (n - 1) / 2 {
+        check_framework(graph, points)?;
+        let mean = points.iter().fold(nalgebra::Vector2::zeros(), |s, p| s + p.coords) / n as f64;
+        let centred = nalgebra::DMatrix::from_fn(n, 2, |i, c| points[i][c] - mean[c]);
+        let sv = centred.singular_values();
+        let spans_plane = sv.min() > RIGIDITY_RTOL * sv.max();
+        return Ok(if spans_plane { 2 * n - 3 } else { n - 1 });
+    }
     let r = rigidity_matrix(graph, points)?;
     let svd = nalgebra::SVD::try_new_unordered(r, false, false, f64::EPSILON, 100_000)
         .ok_or_else(|| Error::numerical("rigidity rank", "the SVD of the rigidity matrix did not converge"))?;
@@ -282,6 +289,17 @@ pub fn rigidity_rank(graph: &Graph, points: &[Point2<f64>]) -> Result<usize> {
 /// the shape (locally, up to translation, rotation and reflection).
 pub fn is_infinitesimally_rigid(graph: &Graph, points: &[Point2<f64>]) -> Result<bool> {
     Ok(rigidity_rank(graph, points)? == 2 * graph.n() - 3)
+}
+
+/// Checks that `points` holds one finite point per robot of `graph`.
+fn check_framework(graph: &Graph, points: &[Point2<f64>]) -> Result<()> {
+    if check_points(points)? != graph.n() {
+        return Err(Error::invalid(
+            "formation.biases",
+            format!("the graph has {} robots but {} points were given", graph.n(), points.len()),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks that there are at least 2 points and all are finite; returns their number.
@@ -428,6 +446,25 @@ mod tests {
         // The braced square is rigid, but not once its points are collinear.
         let braced = Graph::new(4, vec![(0, 1), (1, 2), (2, 3), (3, 0), (0, 2)]).unwrap();
         assert!(!is_infinitesimally_rigid(&braced, &line).unwrap());
+    }
+
+    /// Rank straight from the SVD of the rigidity matrix, bypassing the complete-graph
+    /// shortcut of [`rigidity_rank`].
+    fn svd_rank(graph: &Graph, points: &[Point2<f64>]) -> usize {
+        let sv = rigidity_matrix(graph, points).unwrap().singular_values();
+        sv.iter().filter(|&&s| s > RIGIDITY_RTOL * sv.max()).count()
+    }
+
+    #[test]
+    fn complete_graph_shortcut_agrees_with_the_svd() {
+        let mut rng = crate::rng::Rng::new(11);
+        for n in 2..12 {
+            let k = Graph::complete(n).unwrap();
+            let p = random_points(&mut rng, n);
+            assert_eq!(rigidity_rank(&k, &p).unwrap(), svd_rank(&k, &p), "n={n}");
+            let line: Vec<Point2<f64>> = (0..n).map(|i| Point2::new(i as f64, 0.5 * i as f64)).collect();
+            assert_eq!(rigidity_rank(&k, &line).unwrap(), svd_rank(&k, &line), "collinear n={n}");
+        }
     }
 
     #[test]
