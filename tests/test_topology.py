@@ -85,3 +85,14 @@ def test_knn_topology_is_symmetrised_and_refuses_disconnected_graphs() -> None:
 def test_bad_topologies_name_the_field(make, pattern: str) -> None:
     with pytest.raises(ewfc.InputError, match=pattern):
         make()
+
+
+def test_tune_warns_about_a_flexible_graph_at_the_callers_line() -> None:
+    square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    with pytest.warns(ewfc.RigidityWarning, match=r"rank 4 < 2N - 3 = 5") as caught:
+        ewfc.tune(ewfc.Formation(square, "ring", 0.1))
+    assert caught[0].filename == __file__
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ewfc.tune(ewfc.Formation(square, "complete", 0.1))
+        ewfc.tune(ewfc.Formation(square, "rigid", 0.1))

@@ -13,6 +13,7 @@ of ``import ewfc`` because pydantic and PyYAML take a third of a second to impor
 from ewfc import presets
 from ewfc._core import (
     REPULSION_CAP,
+    Assignment,
     Formation,
     InputError,
     Metrics,
@@ -26,29 +27,38 @@ from ewfc._core import (
     max_distance_error,
     procrustes_rms,
     random_poses,
+    rigidity_rank,
     topology_edges,
 )
+from ewfc.assignment import assign, formation_for
 from ewfc.batch import robustness, simulate_many, tune_many
 from ewfc.simulation import control, simulate
+from ewfc.topology import RigidityWarning, check_rigidity
 from ewfc.tuning import tune
 
 __all__ = [
     "REPULSION_CAP",
+    "Assignment",
     "Formation",
     "InputError",
     "Metrics",
     "NumericalError",
+    "RigidityWarning",
     "SimResult",
     "TuneResult",
     "__version__",
+    "assign",
+    "check_rigidity",
     "control",
     "edge_weight",
     "equilibrium_distance",
+    "formation_for",
     "gain_for_distance",
     "max_distance_error",
     "presets",
     "procrustes_rms",
     "random_poses",
+    "rigidity_rank",
     "robustness",
     "simulate",
     "simulate_many",

@@ -30,6 +30,7 @@ SIM_DEFAULTS: dict[str, Any] = {
     "settle_tol": 0.02,
     "early_stop_after": None,
     "reference": None,
+    "assign": False,
 }
 
 #: The default random layout: the reading notes' 4 m x 4 m box, points B 0.5 m apart.
@@ -59,7 +60,11 @@ def simulate(
     ``reference`` places the formation: ``{"goal": [x, y]}`` or ``{"waypoints": [[x, y],
     ...]}`` with ``speed`` (0.1 m/s), ``gain`` (0.5 1/s) and ``tolerance`` (0.05 m); the
     centroid of the points B follows a point walking there from the start (see the
-    core's ``reference`` module).
+    core's ``reference`` module). ``assign=True`` (or a dict of
+    :data:`ewfc.assignment.ASSIGN_DEFAULTS` options without ``b``) first assigns the
+    robots to the formation's slots from their starting points B; the result's
+    ``assignment`` says which robot took which slot, and its metrics are measured against
+    the relabelled formation.
     Starts with two points B within delta raise :class:`ewfc.InputError`; a state that
     leaves the finite numbers raises :class:`ewfc.NumericalError` with the time.
     """

@@ -11,6 +11,7 @@ import secrets
 from typing import Any
 
 from ewfc._core import Formation, InputError, TuneResult, tune_exact, tune_mmde
+from ewfc.topology import check_rigidity
 
 #: Options of ``method="mmde"`` with the paper's values (section 6). ``bounds`` None
 #: picks ``[1e-3, 2 max((d* - delta)^2 + 1/3)]``, which always holds the optimum;
@@ -29,15 +30,27 @@ MMDE_DEFAULTS: dict[str, Any] = {
 
 METHODS = ("exact", "mmde")
 
+#: :func:`tune` checks rigidity (an SVD costing O(M N^2)) on its own for complete graphs
+#: (O(N)) and graphs of up to this many robots; call :func:`ewfc.check_rigidity` for
+#: larger sparse ones.
+RIGIDITY_CHECK_MAX_N = 300
+
 
 def tune(formation: Formation, method: str = "exact", **options: Any) -> TuneResult:
     """Gains k_ij, one per edge of ``formation``, that realise its desired distances.
+
+    A graph that is not rigid at the biases (rigidity-matrix rank below 2N - 3) gets a
+    :class:`ewfc.RigidityWarning`: its distances do not fix the shape (see
+    :data:`RIGIDITY_CHECK_MAX_N`).
 
     ``method`` is ``"exact"`` (default) or ``"mmde"``; options of ``mmde`` are listed in
     :data:`MMDE_DEFAULTS`. Bad values raise :class:`ewfc.InputError` naming the field.
     """
     if not isinstance(formation, Formation):
         raise InputError(f"formation: must be an ewfc.Formation, got {type(formation).__name__}")
+    complete = formation.m == formation.n * (formation.n - 1) // 2
+    if complete or formation.n <= RIGIDITY_CHECK_MAX_N:
+        check_rigidity(formation, stacklevel=3)
     if method == "exact":
         if options:
             names = ", ".join(sorted(options))

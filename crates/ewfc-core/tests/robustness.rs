@@ -85,3 +85,19 @@ fn summary_statistics_follow_nearest_rank() {
     assert!((r.success_rate - 10.0 / 11.0).abs() < 1e-15);
     assert_eq!(r.min_distance, 1.0);
 }
+
+#[test]
+fn assignment_lifts_experiment2_to_near_certain_success() {
+    let case = experiment2();
+    let mut study = options(200, 0);
+    study.sim.assign = Some(ewfc_core::AssignOptions::default());
+    let report = robustness(&case, &study, &mut |_, _| {}, &mut || false).unwrap();
+    println!(
+        "experiment2 with assignment, 200 random starts: success {:.1} %, settling {:?}, min distance {:.3}",
+        100.0 * report.success_rate,
+        report.settling_percentiles,
+        report.min_distance
+    );
+    assert!(report.success_rate >= 0.98, "{}", report.success_rate);
+    assert!(report.min_distance > case.formation.delta());
+}

@@ -31,6 +31,13 @@ pub struct PyAssignment {
     formation: Py<PyFormation>,
 }
 
+impl PyAssignment {
+    /// Wraps a core assignment of the slots of `formation`.
+    pub fn new(inner: Assignment, formation: Py<PyFormation>) -> Self {
+        PyAssignment { inner, formation }
+    }
+}
+
 #[pymethods]
 impl PyAssignment {
     /// Slot of each robot, shape (N,), int64.
@@ -128,7 +135,7 @@ fn assign_slots(
     let options = AssignOptions { exact_up_to, starts, max_iterations };
     let f = &formation.get().inner;
     let inner = detached(py, |_| ewfc_core::assign_slots(&z, f, &options))?;
-    Ok(PyAssignment { inner, formation: formation.unbind() })
+    Ok(PyAssignment::new(inner, formation.unbind()))
 }
 
 /// Rank of the rigidity matrix (M x 2N) of the formation's graph at its biases; the

@@ -2,11 +2,12 @@
 //! `simulate` (fixed-step Euler/RK4 with zero-order hold), `random_poses`, and the
 //! shape metrics `procrustes_rms` / `max_distance_error`.
 
+use crate::assign::PyAssignment;
 use crate::convert;
 use crate::errors::{input, to_py};
 use crate::formation::PyFormation;
 use crate::guard::detached;
-use ewfc_core::{Initial, Integrator, Metrics, RandomStart, Reference, RobotParams, Saturation, SimOptions, SimResult};
+use ewfc_core::{AssignOptions, Initial, Integrator, Metrics, RandomStart, Reference, RobotParams, Saturation, SimOptions, SimResult};
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -208,6 +209,8 @@ pub struct PySimResult {
     v: Py<PyArray2<f64>>,
     w: Py<PyArray2<f64>>,
     metrics: Py<PyMetrics>,
+    /// The slot assignment used (with the `assign` option), else None.
+    assignment: Option<Py<PyAssignment>>,
 }
 
 #[pymethods]
@@ -217,8 +220,9 @@ impl PySimResult {
     }
 }
 
-fn wrap_sim(py: Python<'_>, r: SimResult) -> PyResult<PySimResult> {
+fn wrap_sim(py: Python<'_>, r: SimResult, formation: &Bound<'_, PyFormation>) -> PyResult<PySimResult> {
     let (t, n) = (r.trajectory.frames(), r.trajectory.n);
+    let assignment = r.assignment.map(|a| Py::new(py, PyAssignment::new(a, formation.clone().unbind()))).transpose()?;
     let tr = r.trajectory;
     Ok(PySimResult {
         time: PyArray1::from_vec(py, tr.time).unbind(),
@@ -227,6 +231,7 @@ fn wrap_sim(py: Python<'_>, r: SimResult) -> PyResult<PySimResult> {
         v: flat2(py, tr.v, [t, n])?,
         w: flat2(py, tr.w, [t, n])?,
         metrics: Py::new(py, wrap_metrics(py, r.metrics))?,
+        assignment,
     })
 }
 
@@ -253,6 +258,31 @@ pub fn initial(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Initial> {
         .extract()
         .map_err(|_| input(py, "robots.initial", "must be an (N, 3) array of poses [x, y, theta] or a random-layout dict"))?;
     Ok(Initial::Given(poses(py, "robots.initial", &array)?))
+}
+
+/// Slot assignment before a run: `False`/`None` for none, `True` for the defaults, or a
+/// dict with `exact_up_to`, `starts`, `max_iterations`.
+fn assign_options(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Option<AssignOptions>> {
+    if value.is_none() {
+        return Ok(None);
+    }
+    if let Ok(on) = value.extract::<bool>() {
+        return Ok(on.then(AssignOptions::default));
+    }
+    let spec = value.cast::<PyDict>().map_err(|_| input(py, "assignment", "must be true, false or a dict of options"))?;
+    let mut a = AssignOptions::default();
+    for (key, item) in spec.iter() {
+        let key: String = key.extract()?;
+        let field = format!("assignment.{key}");
+        let bad = |_| input(py, &field, format!("has the wrong type: {item}"));
+        match key.as_str() {
+            "exact_up_to" => a.exact_up_to = item.extract().map_err(bad)?,
+            "starts" => a.starts = item.extract().map_err(bad)?,
+            "max_iterations" => a.max_iterations = item.extract().map_err(bad)?,
+            _ => return Err(input(py, &field, "unknown key (known: exact_up_to, starts, max_iterations)")),
+        }
+    }
+    Ok(Some(a))
 }
 
 /// A centroid reference from a dict `{waypoints: [[x, y], ...], speed, gain, tolerance}`
@@ -304,6 +334,7 @@ pub fn settings(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult
             "record_every" => sim.record_every = value.extract().map_err(bad)?,
             "settle_tol" => sim.settle_tol = value.extract().map_err(bad)?,
             "early_stop_after" => sim.early_stop_after = value.extract().map_err(bad)?,
+            "assign" => sim.assign = assign_options(py, &value)?,
             "reference" if value.is_none() => sim.reference = None,
             "reference" => sim.reference = Some(reference(py, &value)?),
             _ => return Err(input(py, &field, "unknown option")),
@@ -323,7 +354,7 @@ pub fn settings(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult
 #[pyo3(signature = (formation, gains, initial, options = None))]
 fn simulate(
     py: Python<'_>,
-    formation: &PyFormation,
+    formation: &Bound<'_, PyFormation>,
     gains: PyArrayLike1<'_, f64, AllowTypeChange>,
     initial: &Bound<'_, PyAny>,
     options: Option<&Bound<'_, PyDict>>,
@@ -331,7 +362,7 @@ fn simulate(
     let (params, options) = settings(py, options)?;
     let start = self::initial(py, initial)?;
     let k = convert::vector(&gains);
-    let f = &formation.inner;
+    let f = &formation.get().inner;
     let r = detached(py, |should_stop| ewfc_core::simulate(f, &k, &start, &params, &options, should_stop))?;
-    wrap_sim(py, r)
+    wrap_sim(py, r, formation)
 }

@@ -13,8 +13,9 @@ pub mod metrics;
 use crate::control::{centroid, Command, Controller};
 use crate::error::{require_positive, Error, Result};
 use crate::formation::Formation;
+use crate::assign::{assign_slots, AssignOptions, Assignment};
 use crate::reference::Reference;
-use crate::robot::RobotParams;
+use crate::robot::{heading, point_b, RobotParams};
 pub use initial::{check_barrier, Initial, RandomStart};
 pub use integrate::Integrator;
 pub use metrics::{max_distance_error, procrustes_rms, Metrics};
@@ -46,6 +47,9 @@ pub struct SimOptions {
     /// Where to take the formation (see [`crate::reference`]); `None` leaves the
     /// centroid where it starts, as the paper's law does.
     pub reference: Option<Reference>,
+    /// Assign robots to formation points from their starting points B before the run
+    /// (see [`crate::assign`]); `None` keeps robot `i` on bias `h_i`.
+    pub assign: Option<AssignOptions>,
 }
 
 impl Default for SimOptions {
@@ -59,6 +63,7 @@ impl Default for SimOptions {
             settle_tol: 0.02,
             early_stop_after: None,
             reference: None,
+            assign: None,
         }
     }
 }
@@ -88,6 +93,9 @@ impl SimOptions {
         }
         if let Some(r) = &self.reference {
             r.validate()?;
+        }
+        if let Some(a) = &self.assign {
+            a.validate()?;
         }
         if self.record_every == 0 {
             return Err(Error::invalid("simulation.record_every", "must be >= 1, got 0"));
@@ -164,6 +172,9 @@ pub struct SimResult {
     pub trajectory: Trajectory,
     /// Figures of merit over every step.
     pub metrics: Metrics,
+    /// The slot assignment used, when [`SimOptions::assign`] asked for one; metrics are
+    /// then measured against the relabelled formation.
+    pub assignment: Option<Assignment>,
 }
 
 fn at(t: f64) -> String {
@@ -185,10 +196,21 @@ pub fn simulate(
     should_stop: &mut dyn FnMut() -> bool,
 ) -> Result<SimResult> {
     let plan = options.plan()?;
-    let mut controller = Controller::new(formation, gains, params)?;
-    let n = controller.n();
+    params.validate()?;
+    let n = formation.graph().n();
     let mut poses = initial.poses(n, params.b)?;
     check_barrier(&poses, params.b, formation.delta())?;
+    let assignment = match &options.assign {
+        None => None,
+        Some(a) => {
+            let z: Vec<[f64; 2]> = poses.iter().map(|&p| point_b(p, heading(p), params.b)).collect();
+            Some(assign_slots(&z, formation, a)?)
+        }
+    };
+    let relabelled = assignment.as_ref().map(|a| a.apply(formation)).transpose()?;
+    let formation = relabelled.as_ref().unwrap_or(formation);
+    // Relabelling keeps the edge order, so the gains stay valid (see Assignment::apply).
+    let mut controller = Controller::new(formation, gains, params)?;
     let frames = plan.steps / options.record_every + 2;
     if frames.saturating_mul(n * 7) > MAX_RECORDED {
         return Err(Error::invalid(
@@ -238,5 +260,5 @@ pub fn simulate(
         }
     };
     let metrics = monitor.finish(&biases, controller.points_b(), step, step as f64 * dt, formation.delta(), stopped_early, goal)?;
-    Ok(SimResult { trajectory, metrics })
+    Ok(SimResult { trajectory, metrics, assignment })
 }
