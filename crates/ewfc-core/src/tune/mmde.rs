@@ -197,6 +197,8 @@ pub fn tune_mmde(formation: &Formation, options: &MmdeOptions, should_stop: &mut
     let mut next = Population { x: pop.x.clone(), err2: pop.err2.clone(), fit: pop.fit.clone(), dim };
     let mut trial = vec![0.0; dim];
     let mut trial_err2 = vec![0.0; dim];
+    // Indices of a trial's new components; one spare slot for the branch-free append.
+    let mut fresh = vec![0usize; dim + 1];
     let mut best = argmin(&pop.fit);
     let mut termination = Termination::GenerationLimit;
     let mut generations = 0;
@@ -238,23 +240,36 @@ pub fn tune_mmde(formation: &Formation, options: &MmdeOptions, should_stop: &mut
             let xn = Population::row(&pop.x, n, dim);
             let en = Population::row(&pop.err2, n, dim);
             // Lines 25-37: crossover (eq. 21), mutant components (eq. 20) only where
-            // taken, and redraw of infeasible ones (eq. 24). All slices have length
-            // `dim`, so the loop runs without bounds checks.
+            // taken, and redraw of infeasible ones (eq. 24). The coin flips of the
+            // crossover are unpredictable by design, so the first pass makes the random
+            // draws in component order and picks each component without a branch: the
+            // flip goes through `black_box` into a bit mask, which keeps the compiler
+            // from turning the pick back into a (mispredicted) jump; the same holds
+            // for the test of eq. (24), made on the picked value. It lists the new
+            // components; the second pass evaluates them, independent d(k) evaluations
+            // that the CPU overlaps. All slices have length `dim` (no bounds checks).
             let m_rand = rng.below(dim);
             let (trial, trial_err2, desired) = (&mut trial[..dim], &mut trial_err2[..dim], &desired[..dim]);
             let (xb, x2, x3, xn, en) = (&xb[..dim], &x2[..dim], &x3[..dim], &xn[..dim], &en[..dim]);
+            let fresh = &mut fresh[..=dim];
+            let mut fresh_len = 0;
             for m in 0..dim {
-                if rng.uniform() <= options.cr || m == m_rand {
-                    let mut v = xb[m] + scale * (x2[m] - x3[m]);
-                    if v <= 0.0 {
-                        v = rng.uniform_in(k_min, k_max);
-                    }
-                    trial[m] = v;
-                    trial_err2[m] = edge_error2(desired[m], delta, v);
-                } else {
-                    trial[m] = xn[m];
-                    trial_err2[m] = en[m];
+                let take = (rng.uniform() <= options.cr) | (m == m_rand);
+                let mask = std::hint::black_box(u64::from(take)).wrapping_neg();
+                let v = xb[m] + scale * (x2[m] - x3[m]);
+                let mut t = f64::from_bits((v.to_bits() & mask) | (xn[m].to_bits() & !mask));
+                // Members of the population are positive, so `t <= 0` means a taken,
+                // infeasible mutant component: the rare, predictable branch of eq. (24).
+                if t <= 0.0 {
+                    t = rng.uniform_in(k_min, k_max);
                 }
+                trial[m] = t;
+                trial_err2[m] = en[m];
+                fresh[fresh_len] = m;
+                fresh_len += (mask & 1) as usize;
+            }
+            for &m in &fresh[..fresh_len] {
+                trial_err2[m] = edge_error2(desired[m], delta, trial[m]);
             }
             let f_trial = mean(&trial_err2);
             nfev += 1;
