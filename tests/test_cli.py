@@ -128,8 +128,11 @@ def test_bad_experiment_files_exit_2_with_the_path(tmp_path: Path, text: str, me
 def test_robustness_command_reports_the_study() -> None:
     out = run("robustness", "--preset", "experiment1", "--runs", "16", "--threads", "2", "--json", "--duration", "40")
     assert out.returncode == 0, out.stderr
-    report = json.loads(out.stdout)
+    report = json.loads(out.stdout)["without assignment"]
     assert len(report["seeds"]) == 16
     assert report["success_rate"] == sum(report["success"]) / 16
-    text = run("robustness", "--preset", "experiment1", "--runs", "16", "--duration", "40")
-    assert "success rate:" in text.stdout and "min distance over all runs" in text.stdout
+    both = run("robustness", "--preset", "experiment2", "--runs", "40", "--compare", "--duration", "60")
+    assert both.returncode == 0, both.stderr
+    rates = [float(line.split("success rate ")[1].split("%")[0]) for line in both.stdout.splitlines()
+             if "success rate" in line]
+    assert len(rates) == 2 and rates[1] >= 98.0 and rates[0] < rates[1]

@@ -66,11 +66,11 @@ BAD_FILES = [
     ("integrator", "simulation: {integrator: rk45}", "simulation.integrator: must be one of euler, rk4, got 'rk45'"),
     ("cmd-type", "ros: {cmd_type: twiststamped}", "ros.cmd_type: must be one of auto, twist, twist_stamped, got 'twiststamped'"),
     ("pose-source", "ros: {pose_source: mocap}", "ros.pose_source: must be one of pose, odometry, got 'mocap'"),
-    ("topology-name", "formation: {topology: hexagon}", "formation.topology: must be one of complete, ring, path, star, got 'hexagon'"),
+    ("topology-name", "formation: {topology: hexagon}", "formation.topology: must be one of complete, ring, path, star, rigid, got 'hexagon'"),
     ("preset-unknown", "formation: {preset: simulation3}",
      "formation.preset: must be one of simulation1, simulation2, experiment1, experiment2, got 'simulation3'"),
     # unknown keys at every level
-    ("key-top", "bogus: 1", "bogus: unknown key (known: formation, robots, tuning, simulation, ros, reference)"),
+    ("key-top", "bogus: 1", "bogus: unknown key (known: formation, robots, tuning, simulation, ros, reference, assignment, robustness)"),
     ("key-formation", "formation: {bogus: 1}", "formation.bogus: unknown key (known: preset, biases, topology, delta, alpha)"),
     ("key-topology", "formation: {topology: {edges: [[0, 1]], k: 3}}", "formation.topology.k: unknown key (known: edges)"),
     ("key-robots", "robots: {vmax: 0.3}", "robots.vmax: unknown key (did you mean v_max?)"),
@@ -118,7 +118,7 @@ BAD_FILES = [
     ("ros-name", "ros: {odom_topic: '//{ns}/odom'}", "ros.odom_topic: '//{ns}/odom' gives '//tb3_0/odom', not a valid ROS 2 name"),
     # the file itself
     ("top-list", "- formation\n- robots",
-     "the top level must be a mapping of sections (formation, robots, tuning, simulation, ros, reference), got ['formation', 'robots']"),
+     "the top level must be a mapping of sections (formation, robots, tuning, simulation, ros, reference, assignment, robustness), got ['formation', 'robots']"),
     ("syntax", "tuning:\n  F: [0.5\n  CR: 0.5\n", "line 3, column 5: invalid YAML: expected ',' or ']', but got ':' (while parsing a flow sequence)"),
     ("syntax-colon", "tuning:\n  F 0.5\n  CR: 0.5\n", "line 3, column 5: invalid YAML: mapping values are not allowed here"),
     ("duplicate", "tuning:\n  F: 0.5\n  F: 0.6\n", "line 3, column 3: invalid YAML: duplicate key 'F' (first on line 2)"),
@@ -324,7 +324,7 @@ def test_helpers(full: Experiment) -> None:
     assert full.sim_options() == {
         "dt": 0.005, "duration": 2.0, "control_period": 0.05, "integrator": "rk4", "record_every": 10,
         "settle_tol": 0.01, "early_stop_after": 1.5, "b": 0.1, "v_max": 0.25, "w_max": 1.2, "saturation": "scale",
-        "reference": None,
+        "reference": None, "assign": False,
     }
     initial = full.initial_spec()
     assert isinstance(initial, np.ndarray) and initial.shape == (4, 3) and initial[2, 2] == 3.14
@@ -401,3 +401,26 @@ def test_reference_section_becomes_the_simulate_option() -> None:
         config.parse({"reference": {"speed": 0.1}})
     with pytest.raises(ewfc.InputError, match=r"reference\.speed: must be > 0"):
         config.parse({"reference": {"goal": [1.0, 1.0], "speed": 0.0}})
+
+
+def test_topologies_built_from_the_biases() -> None:
+    biases = [[0, 0], [1, 0], [2, 0.5], [0, 1], [1, 1.5], [2, 2]]
+    rigid = parse({"formation": {"biases": biases, "topology": "rigid"}}).build_formation()
+    assert rigid.m == 2 * 6 - 3 and ewfc.rigidity_rank(rigid) == 9
+    knn = parse({"formation": {"biases": biases, "topology": {"knn": 2}}}).build_formation()
+    assert knn.m >= 6
+    with pytest.raises(ConfigError, match=r"formation\.topology\.knn: must be >= 1, got 0"):
+        parse({"formation": {"topology": {"knn": 0}}})
+    with pytest.raises(ConfigError, match=r"formation\.topology\.x: unknown key \(known: knn\)"):
+        parse({"formation": {"topology": {"knn": 1, "x": 2}}})
+
+
+def test_assignment_and_robustness_sections() -> None:
+    exp = parse({"assignment": {"enabled": True, "starts": 4}, "robustness": {"runs": 10, "box": [[0, 0], [3, 3]]}})
+    assert exp.sim_options()["assign"] == {"exact_up_to": 8, "starts": 4, "max_iterations": 100}
+    assert exp.robustness_options() == {"seed": 0, "box": ((0.0, 0.0), (3.0, 3.0)), "min_spacing": 0.5, "threads": 0}
+    assert exp.robustness.runs == 10 and parse({}).sim_options()["assign"] is False
+    with pytest.raises(ConfigError, match=r"assignment\.exact_up_to: must be <= 10, got 11"):
+        parse({"assignment": {"exact_up_to": 11}})
+    with pytest.raises(ConfigError, match=r"robustness\.runs: must be >= 1, got 0"):
+        parse({"robustness": {"runs": 0}})

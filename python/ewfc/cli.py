@@ -33,7 +33,11 @@ from ewfc.tuning import METHODS, MMDE_DEFAULTS, tune
 MMDE_FLAGS = {"generations": "generations", "population": "population", "F": "F", "CR": "CR",
               "seed": "seed", "selection": "selection", "bounds": "bounds"}
 #: Simulation flags of the CLI and the option each sets.
-SIM_FLAGS = {"duration": "duration", "dt": "dt", "integrator": "integrator"}
+SIM_FLAGS = {"duration": "duration", "dt": "dt", "integrator": "integrator", "assign": "assign"}
+#: Robustness flags of the CLI and the option each sets.
+STUDY_FLAGS = {"runs": "runs", "runs_seed": "seed", "min_spacing": "min_spacing", "threads": "threads", "box": "box"}
+#: Defaults of a robustness study (``ewfc.robustness``) without an experiment file.
+STUDY_DEFAULTS = {"runs": 200, "seed": 0, "box": ((-2.0, -2.0), (2.0, 2.0)), "min_spacing": 0.5, "threads": 0}
 
 
 @dataclass
@@ -47,6 +51,7 @@ class Job:
     sim: dict[str, Any]
     initial: Any
     gains: np.ndarray | None  # gains loaded from a file instead of tuning
+    study: dict[str, Any]  # runs and options of ewfc.robustness
 
 
 def _load_biases(path: Path) -> np.ndarray:
@@ -69,6 +74,10 @@ def _overrides(args: argparse.Namespace, flags: dict[str, str]) -> dict[str, Any
 
 def _job(args: argparse.Namespace) -> Job:
     mmde_flags, sim_flags = _overrides(args, MMDE_FLAGS), _overrides(args, SIM_FLAGS)
+    study_flags = _overrides(args, STUDY_FLAGS)
+    if "box" in study_flags:
+        half = study_flags["box"] / 2
+        study_flags["box"] = ((-half, -half), (half, half))
     if args.config is not None:
         if args.biases is not None or args.preset is not None:
             raise InputError("give an experiment file or --preset/--biases, not both")
@@ -81,6 +90,7 @@ def _job(args: argparse.Namespace) -> Job:
             sim={**exp.sim_options(), **sim_flags},
             initial=exp.initial_spec(),
             gains=exp.gains(),
+            study={"runs": exp.robustness.runs, **exp.robustness_options(), **study_flags},
         )
     alpha = 0.05 if args.alpha is None else args.alpha
     if args.biases is not None:
@@ -94,7 +104,7 @@ def _job(args: argparse.Namespace) -> Job:
         as_printed = args.topology == "complete" and delta == case.delta and alpha == case.alpha
         preset, initial = (case if as_printed else None), case.start
     return Job(formation, preset, args.method or "exact", {**MMDE_DEFAULTS, **mmde_flags},
-               {**SIM_DEFAULTS, **sim_flags}, initial, None)
+               {**SIM_DEFAULTS, **sim_flags}, initial, None, {**STUDY_DEFAULTS, **study_flags})
 
 
 def _gains(job: Job) -> TuneResult | np.ndarray:
@@ -165,53 +175,71 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     sim = simulate(job.formation, gains, job.initial, **job.sim)
     metrics = sim.metrics.as_dict()
     k = gains.k if isinstance(gains, TuneResult) else gains
+    slots = None if sim.assignment is None else sim.assignment.slot_of_robot
     if args.json:
-        print(json.dumps({"k": np.asarray(k).tolist(), "metrics": metrics}, indent=2))
+        assignment = None if slots is None else slots.tolist()
+        print(json.dumps({"k": np.asarray(k).tolist(), "metrics": metrics, "slot_of_robot": assignment}, indent=2))
     else:
         _print_metrics(metrics, job.formation.delta)
+        if slots is not None:
+            print("slots: " + ", ".join(f"robot {i} -> {s}" for i, s in enumerate(slots)))
     if args.plot is not None or args.animate is not None:
         from ewfc import plotting
 
         if args.plot is not None:
             history = [gains] if isinstance(gains, TuneResult) and gains.method == "mmde" else []
             written = plotting.save_all(sim, job.formation, history, Path(args.plot), "run",
-                                        job.sim["v_max"], job.sim["w_max"], job.formation.delta)
+                                        job.sim["v_max"], job.sim["w_max"], job.formation.delta, slots=slots)
             print(f"figures: {len(written)} files in {args.plot}", file=sys.stderr)
         if args.animate is not None:
-            plotting.animate(sim, job.formation, Path(args.animate))
+            plotting.animate(sim, job.formation, Path(args.animate), slots=slots)
             print(f"animation: {args.animate}", file=sys.stderr)
     return 0
 
 
-def _cmd_robustness(args: argparse.Namespace) -> int:
+def _study(job: Job, gains: TuneResult | np.ndarray, assign: Any, quiet: bool) -> dict[str, Any]:
     from tqdm import tqdm
 
     from ewfc.batch import robustness
 
-    job = _job(args)
-    gains = _gains(job)
-    box = ((-args.box / 2, -args.box / 2), (args.box / 2, args.box / 2))
-    with tqdm(total=args.runs, unit="run", file=sys.stderr, leave=False, disable=args.json) as bar:
+    study = dict(job.study)
+    runs = study.pop("runs")
+    with tqdm(total=runs, unit="run", file=sys.stderr, leave=False, disable=quiet) as bar:
         def progress(done: int, total: int) -> None:
             bar.update(done - bar.n)
 
-        report = robustness(job.formation, gains, args.runs, seed=args.runs_seed, box=box, min_spacing=args.min_spacing,
-                            threads=args.threads, progress=progress, **job.sim)
-    if args.json:
-        out = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in report.items()}
-        print(json.dumps(out, indent=2))
-        return 0
+        return robustness(job.formation, gains, runs, progress=progress, **study, **{**job.sim, "assign": assign})
+
+
+def _print_study(name: str, report: dict[str, Any], delta: float) -> None:
     p = report["settling_percentiles"]
     settle = "none settled" if p is None else f"p50 {p[0]:.1f} s, p90 {p[1]:.1f} s, max {p[2]:.1f} s"
-    print(f"{args.runs} random starts in a {args.box} m box (seed {args.runs_seed}), points B >= {args.min_spacing} m apart")
-    print(f"success rate: {report['success_rate']:.1%}; settling: {settle}")
-    print(f"min distance over all runs: {report['min_distance']:.4f} m (delta {job.formation.delta})")
     failures = report["failure_seeds"]
-    shown = ", ".join(str(s) for s in failures[:10]) + (" ..." if len(failures) > 10 else "")
-    print(f"failures: {len(failures)}")
+    print(f"{name}: success rate {report['success_rate']:.1%}; settling {settle}; "
+          f"min distance {report['min_distance']:.4f} m (delta {delta}); failures {len(failures)}")
     if failures:
-        print(f"failure seeds: {shown}")
-        print("replay one: ewfc.simulate(formation, gains, {'seed': SEED}) with the same box and spacing")
+        shown = ", ".join(str(s) for s in failures[:10]) + (" ..." if len(failures) > 10 else "")
+        print(f"  failure seeds: {shown}")
+
+
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    job = _job(args)
+    gains = _gains(job)
+    variants = {"without assignment": False, "with assignment": True} if args.compare else {
+        ("with assignment" if job.sim["assign"] else "without assignment"): job.sim["assign"]}
+    reports = {name: _study(job, gains, assign, args.json) for name, assign in variants.items()}
+    if args.json:
+        out = {name: {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in r.items()}
+               for name, r in reports.items()}
+        print(json.dumps(out, indent=2))
+        return 0
+    s = job.study
+    (x0, y0), (x1, y1) = s["box"]
+    print(f"{s['runs']} random starts (master seed {s['seed']}) in [{x0}, {x1}] x [{y0}, {y1}] m, "
+          f"points B >= {s['min_spacing']} m apart")
+    for name, report in reports.items():
+        _print_study(name, report, job.formation.delta)
+    print("replay a failure: ewfc.simulate(formation, gains, {'seed': SEED, 'lo': ..., 'hi': ...})")
     return 0
 
 
@@ -292,16 +320,19 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--duration", type=float, help="simulated time (s)")
     s.add_argument("--dt", type=float, help="integration step (s)")
     s.add_argument("--integrator", choices=["euler", "rk4"])
+    s.add_argument("--assign", action="store_const", const=True, help="assign robots to slots from their starts")
     s.add_argument("--plot", metavar="DIR", help="write the figures (PNG and SVG) into DIR")
     s.add_argument("--animate", metavar="FILE", help="write an animation (.gif, or .mp4 with ffmpeg)")
     s.set_defaults(run=_cmd_simulate)
     b = sub.add_parser("robustness", help="simulate from many seeded random starts and report the success rate")
     _add_job_args(b)
-    b.add_argument("--runs", type=int, default=200, help="number of random starts (default 200)")
-    b.add_argument("--runs-seed", type=int, default=0, help="master seed of the random starts (default 0)")
-    b.add_argument("--box", type=float, default=4.0, help="side of the square start box centred at 0 (m, default 4)")
-    b.add_argument("--min-spacing", type=float, default=0.5, help="minimum start distance of points B (m)")
-    b.add_argument("--threads", type=int, default=0, help="worker threads (default: all cores)")
+    b.add_argument("--runs", type=int, help="number of random starts (default 200)")
+    b.add_argument("--runs-seed", type=int, help="master seed of the random starts (default 0)")
+    b.add_argument("--box", type=float, help="side of the square start box centred at 0 (m, default 4)")
+    b.add_argument("--min-spacing", type=float, help="minimum start distance of points B (m, default 0.5)")
+    b.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    b.add_argument("--assign", action="store_const", const=True, help="assign robots to slots from each start")
+    b.add_argument("--compare", action="store_true", help="run without and with assignment, side by side")
     b.add_argument("--duration", type=float, help="simulated time per run (s)")
     b.add_argument("--dt", type=float, help="integration step (s)")
     b.add_argument("--integrator", choices=["euler", "rk4"])

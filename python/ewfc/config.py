@@ -193,10 +193,20 @@ class EdgeList(_Section):
     edges: Annotated[list[Edge], Field(min_length=1)]
 
 
-TopologyName = Literal["complete", "ring", "path", "star"]
+class KnnTopology(_Section):
+    """The symmetrised k-nearest-neighbour graph of the biases."""
+
+    knn: Annotated[int, Field(ge=1)]
+
+
+TopologyName = Literal["complete", "ring", "path", "star", "rigid"]
 Topology = Annotated[
-    Union[Annotated[TopologyName, Tag(_TAG + "name")], Annotated[EdgeList, Tag(_TAG + "edges")]],
-    _branch(lambda v: "edges" if isinstance(v, dict) else "name"),
+    Union[
+        Annotated[TopologyName, Tag(_TAG + "name")],
+        Annotated[EdgeList, Tag(_TAG + "edges")],
+        Annotated[KnnTopology, Tag(_TAG + "knn")],
+    ],
+    _branch(lambda v: ("knn" if "knn" in v else "edges") if isinstance(v, dict) else "name"),
 ]
 Alpha = Annotated[
     Union[Annotated[Positive, Tag(_TAG + "number")], Annotated[list[Positive], Tag(_TAG + "list")]],
@@ -339,6 +349,36 @@ class ReferenceSection(_Section):
         return {"waypoints": points, "speed": self.speed, "gain": self.gain, "tolerance": self.tolerance}
 
 
+class AssignmentSection(_Section):
+    """Slot assignment before a run: which robot takes which formation point."""
+
+    enabled: bool = False
+    exact_up_to: Annotated[int, Field(ge=0, le=10)] = 8
+    starts: Annotated[int, Field(ge=1)] = 16
+    max_iterations: Annotated[int, Field(ge=1)] = 100
+
+    def as_option(self) -> dict[str, Any] | bool:
+        """The ``assign`` option of ``ewfc.simulate``."""
+        if not self.enabled:
+            return False
+        return {"exact_up_to": self.exact_up_to, "starts": self.starts, "max_iterations": self.max_iterations}
+
+
+class RobustnessSection(_Section):
+    """A study from seeded random starts (``ewfc robustness``)."""
+
+    runs: Annotated[int, Field(ge=1)] = 200
+    seed: Seed = 0
+    box: Annotated[
+        list[Point],
+        _pair("[[x_min, y_min], [x_max, y_max]]"),
+        _check(lambda v: v[0][0] < v[1][0] and v[0][1] < v[1][1],
+               "must be [[x_min, y_min], [x_max, y_max]] with x_min < x_max and y_min < y_max, got {value}"),
+    ] = [[-2.0, -2.0], [2.0, 2.0]]
+    min_spacing: Positive = 0.5
+    threads: Annotated[int, Field(ge=0)] = 0
+
+
 class RosSection(_Section):
     """The ROS 2 bridge: names (``{i}`` robot index, ``{ns}`` its namespace), rates, safety."""
 
@@ -366,6 +406,8 @@ class Experiment(_Section):
     simulation: Annotated[SimulationSection, NullIsEmpty] = Field(default_factory=SimulationSection)
     ros: Annotated[RosSection, NullIsEmpty] = Field(default_factory=RosSection)
     reference: ReferenceSection | None = None
+    assignment: Annotated[AssignmentSection, NullIsEmpty] = Field(default_factory=AssignmentSection)
+    robustness: Annotated[RobustnessSection, NullIsEmpty] = Field(default_factory=RobustnessSection)
 
     _base_dir: Path = PrivateAttr(default_factory=Path)
     _formation: Formation | None = PrivateAttr(default=None)
@@ -403,7 +445,14 @@ class Experiment(_Section):
             "w_max": r.w_max,
             "saturation": r.saturation,
             "reference": None if self.reference is None else self.reference.as_option(),
+            "assign": self.assignment.as_option(),
         }
+
+    def robustness_options(self) -> dict[str, Any]:
+        """Keyword options of ``ewfc.robustness`` (besides the simulation options)."""
+        r = self.robustness
+        (x0, y0), (x1, y1) = r.box
+        return {"seed": r.seed, "box": ((x0, y0), (x1, y1)), "min_spacing": r.min_spacing, "threads": r.threads}
 
     def initial_spec(self) -> np.ndarray | dict[str, Any]:
         """The starts: an (N, 3) array of poses, or ``{seed, lo, hi, min_spacing}``."""
@@ -443,7 +492,13 @@ class Experiment(_Section):
     def _check_formation(self) -> list[tuple[str, str]]:
         """Builds the Formation, turning its first error into a problem at its file path."""
         f = self.formation
-        edges: Any = f.topology if isinstance(f.topology, str) else np.asarray(f.topology.edges)
+        edges: Any
+        if isinstance(f.topology, str):
+            edges = f.topology
+        elif isinstance(f.topology, KnnTopology):
+            edges = f"knn:{f.topology.knn}"
+        else:
+            edges = np.asarray(f.topology.edges)
         assert f.delta is not None  # set by FormationSection._defaults
         try:
             self._formation = Formation(f.points(), edges, f.delta, f.alpha)
@@ -558,16 +613,33 @@ def _path(loc: tuple[int | str, ...]) -> str:
 def _known_keys(loc: tuple[int | str, ...]) -> list[str]:
     """The keys allowed in the mapping at ``loc`` (the parent of an unknown key)."""
     model: Any = Experiment
+    candidates: list[Any] = []
     for part in loc:
         if isinstance(part, str) and part.startswith(_TAG):
+            # a tagged union member: keep the model whose tag it is
+            model = next((t for tag, t in candidates if tag == part), model)
             continue
         field = model.model_fields.get(part) if isinstance(part, str) else None
         if field is None:
             return []
-        model = next((t for t in _leaf_types(field.annotation) if isinstance(t, type) and issubclass(t, BaseModel)), None)
-        if model is None:
+        candidates = [(tag, t) for tag, t in _tagged_leaf_types(field.annotation)
+                      if isinstance(t, type) and issubclass(t, BaseModel)]
+        if not candidates:
             return []
+        model = candidates[0][1]
     return list(model.model_fields)
+
+
+def _tagged_leaf_types(annotation: Any, tag: str | None = None) -> list[tuple[str | None, Any]]:
+    """The types inside Annotated, Union and Optional, each with its union Tag if any."""
+    origin = get_origin(annotation)
+    if origin is Annotated:
+        inner, *meta = get_args(annotation)
+        found = next((m.tag for m in meta if isinstance(m, Tag)), tag)
+        return _tagged_leaf_types(inner, found)
+    if origin in (Union, types.UnionType):
+        return [t for arg in get_args(annotation) for t in _tagged_leaf_types(arg, tag)]
+    return [(tag, annotation)]
 
 
 def _leaf_types(annotation: Any) -> list[Any]:
@@ -706,8 +778,9 @@ formation:
   # shape: biases, one [x, y] per robot (m), e.g. biases: [[0, 0], [1, 0], [1, 2]].
   # Give one of the two; with neither, experiment2 is used.
   preset: experiment2
-  # Graph: complete, ring, path, star, or your own edges (robots numbered from 0):
-  #   topology: {edges: [[0, 1], [1, 2], [2, 0]]}
+  # Graph: complete, ring, path, star, rigid (2N - 3 edges built from the biases by
+  # Henneberg steps), {knn: K} (K nearest neighbours of each bias), or your own edges
+  # (robots numbered from 0):  topology: {edges: [[0, 1], [1, 2], [2, 0]]}
   topology: complete
   # Safety distance delta (m): the barrier of the edge weights (eq. 12).
   # null: the preset's (0.10 for simulation1/2, 0.15 for experiment1/2), else 0.15.
@@ -778,4 +851,17 @@ ros:
 #   speed: 0.1                       # m/s, keep it well below v_max
 #   gain: 0.5                        # 1/s: time constant 1/gain
 #   tolerance: 0.05                  # success needs the final centroid this close (m)
+
+assignment:
+  enabled: false                     # assign robots to formation points from their starts
+  exact_up_to: 8                     # exhaustive search up to this many robots (at most 10)
+  starts: 16                         # beyond: initial rotations per mirror image ...
+  max_iterations: 100                # ... and alignment / Kuhn-Munkres rounds per start
+
+robustness:                          # `ewfc robustness`: many seeded random starts
+  runs: 200
+  seed: 0
+  box: [[-2.0, -2.0], [2.0, 2.0]]    # start box of the axles (m)
+  min_spacing: 0.5                   # between points B (m)
+  threads: 0                         # 0: all cores
 """
