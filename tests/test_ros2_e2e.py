@@ -336,3 +336,22 @@ def test_points_b_within_delta_plus_margin_stop(launch: Any) -> None:
         assert all(d["state"] != "running" for d in observer.diagnostics)
         assert all(v == 0.0 and w == 0.0 for c in observer.cmds for _, v, w in c)
     assert "below delta + margin = 0.200 m" in stopped[-1]["reason"] and stopped[-1]["min_pair"] == "0,1"
+
+
+def test_slot_assignment_at_start_up_rescues_a_bad_start(launch: Any) -> None:
+    """A start from which Experiment 2 ends in a wrong shape without assignment reaches
+    it when the bridge assigns slots at start-up (the same assignment as the simulator)."""
+    p = ewfc.presets.get("experiment2")
+    gains = ewfc.tune(p.formation)
+    seed = next(s for s in range(50)
+                if not ewfc.simulate(p.formation, gains, {"seed": s}).metrics.success
+                and ewfc.simulate(p.formation, gains, {"seed": s}, assign=True).metrics.success)
+    exp = experiment("experiment2", "twist", "pose")
+    exp["robots"]["initial"]["poses"] = ewfc.random_poses(5, seed=seed).tolist()
+    exp["assignment"] = {"enabled": True}
+    run, observer = launch(exp)
+    reached = observer.wait_for("the shape", observer.reached)
+    print(f"seed {seed} with assignment: RMS {reached['formation_error']} m at t = {reached['time']} s")
+    assert float(reached["time"]) <= DEADLINE
+    assert "slot assignment at start-up" in run.log("bridge")
+    stop_bridge_expect_zeros(run, observer)

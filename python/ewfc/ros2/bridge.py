@@ -97,6 +97,7 @@ class Bridge:
         self.start = self._now()
         self._last_wait_log = -np.inf
         self._closed = False
+        self._to_assign = experiment.assignment.enabled
 
         cmd_class = messages.CMD_CLASSES[self.cmd_type]
         self.cmd_pubs: list[Any] = [self.node.create_publisher(cmd_class, t.cmd, messages.RELIABLE_QOS) for t in self.topics]
@@ -148,6 +149,8 @@ class Bridge:
             state, reason = "waiting", "no pose yet from robot(s) " + _join(missing)
             self._log_waiting(now, missing)
         else:
+            if self._to_assign:
+                self._assign_slots()
             z = logic.points_b(self.poses, self.robot_options["b"])
             d_min, i, j = logic.closest_pair(z)
             metrics.update(self._shape_metrics(z, d_min, i, j))
@@ -166,6 +169,19 @@ class Bridge:
         self._publish_diagnostics(now, metrics)
         if self.marker_pub is not None and not missing:
             self.marker_pub.publish(self._markers(weights))
+
+    def _assign_slots(self) -> None:
+        """Once every robot has a pose: choose which robot takes which formation point
+        (``assignment`` section) and drive the relabelled formation from then on. The
+        gains carry over: relabelling keeps the edge order and the desired distances."""
+        options = self.experiment.assignment
+        assignment = ewfc.assign(self.formation, self.poses, b=self.robot_options["b"],
+                                 exact_up_to=options.exact_up_to, starts=options.starts,
+                                 max_iterations=options.max_iterations)
+        self.formation = ewfc.formation_for(assignment)
+        self._to_assign = False
+        slots = ", ".join(f"robot {i} -> slot {s}" for i, s in enumerate(assignment.slot_of_robot))
+        self.log.info(f"slot assignment at start-up (rms {assignment.rms:.3f} m): {slots}")
 
     def _shape_metrics(self, z: np.ndarray, d_min: float, i: int, j: int) -> dict[str, str]:
         biases = self.formation.biases
