@@ -256,3 +256,27 @@ def assign_slots(
     max_iterations: int = 100,
 ) -> Assignment: ...
 def rigidity_rank(formation: Formation) -> int: ...
+
+# Sweep building blocks (crates/ewfc-py/src/sweep.rs), used by ewfc.sweep.
+__all__ += ["robustness_summary", "simulate_table", "task_seed"]
+
+def task_seed(master: int, index: int) -> int: ...
+def simulate_table(
+    formation: Formation,
+    gains: ArrayLike,
+    options: dict[str, Any] | None = None,
+    *,
+    poses: ArrayLike | None = None,
+    seed: int = 0,
+    first: int = 0,
+    runs: int = 0,
+    lo: tuple[float, float] = ...,
+    hi: tuple[float, float] = ...,
+    min_spacing: float = 0.5,
+    threads: int = 0,
+    chunk: int = 16,
+    progress: Callable[[int, int], object] | None = None,
+) -> dict[str, Any]: ...
+def robustness_summary(
+    seeds: list[int], success: list[bool], settling_time: list[float], min_distance: list[float]
+) -> dict[str, Any]: ...

@@ -13,6 +13,7 @@ mod formation;
 mod guard;
 mod presets;
 mod simulation;
+mod sweep;
 mod tuning;
 
 use pyo3::prelude::*;
@@ -28,5 +29,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     tuning::register(m)?;
     presets::register(m)?;
     simulation::register(m)?;
+    sweep::register(m)?;
     Ok(())
 }
