@@ -42,9 +42,10 @@ pub fn tune_exact(formation: &Formation) -> Result<TuneResult> {
         }
         k.extend_from_slice(&ks);
     }
-    for e in desired.len() - chunks.remainder().len()..desired.len() {
+    let rest = desired.len() - chunks.remainder().len();
+    for (e, &d_star) in desired.iter().enumerate().skip(rest) {
         let ke = exact_inverse(e)?;
-        sum_error2 += edge_error2(desired[e], delta, ke);
+        sum_error2 += edge_error2(d_star, delta, ke);
         k.push(ke);
     }
     let f_best = sum_error2 / desired.len() as f64;

@@ -271,7 +271,7 @@ pub fn tune_mmde(formation: &Formation, options: &MmdeOptions, should_stop: &mut
             for &m in &fresh[..fresh_len] {
                 trial_err2[m] = edge_error2(desired[m], delta, trial[m]);
             }
-            let f_trial = mean(&trial_err2);
+            let f_trial = mean(trial_err2);
             nfev += 1;
             // Lines 38-43: selection (eq. 22).
             let accept = match options.comparison {
@@ -281,12 +281,12 @@ pub fn tune_mmde(formation: &Formation, options: &MmdeOptions, should_stop: &mut
             if accept {
                 match options.selection {
                     Selection::InPlace => {
-                        pop.set(n, &trial, &trial_err2, f_trial);
+                        pop.set(n, trial, trial_err2, f_trial);
                         if f_trial < pop.fit[best] || (f_trial == pop.fit[best] && n < best) {
                             best = n;
                         }
                     }
-                    Selection::EndOfGeneration => next.set(n, &trial, &trial_err2, f_trial),
+                    Selection::EndOfGeneration => next.set(n, trial, trial_err2, f_trial),
                 }
             }
         }
