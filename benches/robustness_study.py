@@ -10,7 +10,8 @@ of 5 robots in 4 m x 4 m: side = max(4, 4 sqrt(N / 5)) m rounded up to 0.5 m. de
 the formation's, runs stopped 5 s after settling. A run succeeds when it settled and
 no two points B came within delta. Runs whose closest approach is within delta are
 replayed one by one to say whether the closest pair is joined by an edge of the graph
-(the csch^2 barrier of eq. 12 only acts along edges).
+(the csch^2 barrier of eq. 12 only acts along edges). "sigma" is the graph's softest
+rigid mode (see softest_mode).
 
     python benches/robustness_study.py            # full: 200 starts per row, plus rigid graphs for 600 s
     python benches/robustness_study.py --quick    # 20 starts per row, a few seconds (CI smoke)
@@ -65,6 +66,23 @@ def designs() -> list[Design]:
     ]
 
 
+def softest_mode(formation: ewfc.Formation) -> float:
+    """The (2N-3)-th singular value of the rigidity matrix at the biases with unit edge
+    directions: 0 for a flexible graph, small for a rigid graph with a soft deformation
+    (the linearised law pulls such a deformation back at a rate proportional to its
+    square, so it settles slowly)."""
+    h, edges = formation.biases, formation.edges
+    u = h[edges[:, 0]] - h[edges[:, 1]]
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    rows = np.arange(formation.m)
+    matrix = np.zeros((formation.m, formation.n, 2))
+    matrix[rows, edges[:, 0]] = u
+    matrix[rows, edges[:, 1]] = -u
+    values = np.linalg.svd(matrix.reshape(formation.m, -1), compute_uv=False)
+    needed = 2 * formation.n - 3
+    return float(values[needed - 1]) if len(values) >= needed else 0.0
+
+
 def closest_pairs_off_graph(
     formation: ewfc.Formation, gains: ewfc.TuneResult, seeds: list[int], start: dict[str, Any], options: dict[str, Any]
 ) -> int:
@@ -74,10 +92,10 @@ def closest_pairs_off_graph(
     off = 0
     for seed in seeds:
         result = ewfc.simulate(formation, gains, {**start, "seed": seed}, record_every=10**9, **options)
-        pair = result.metrics.min_distance_pair
+        i, j = result.metrics.min_distance_pair
         if result.assignment is not None:
-            pair = tuple(int(result.assignment.slot_of_robot[r]) for r in pair)
-        off += tuple(sorted(pair)) not in edges
+            i, j = (int(result.assignment.slot_of_robot[r]) for r in (i, j))
+        off += (min(i, j), max(i, j)) not in edges
     return off
 
 
@@ -89,12 +107,11 @@ def study_row(design: Design, topology: str, assign: bool, runs: int, seed: int,
         warnings.simplefilter("ignore", ewfc.RigidityWarning)  # the rank is in the table
         gains = ewfc.tune(formation)
     half = design.box_side / 2.0
-    start = {"lo": (-half, -half), "hi": (half, half), "min_spacing": MIN_SPACING}
-    options = {"duration": duration, "early_stop_after": EARLY_STOP_AFTER, "assign": assign}
+    lo, hi = (-half, -half), (half, half)
+    start: dict[str, Any] = {"lo": lo, "hi": hi, "min_spacing": MIN_SPACING}
+    options: dict[str, Any] = {"duration": duration, "early_stop_after": EARLY_STOP_AFTER, "assign": assign}
     began = time.perf_counter()
-    report = ewfc.robustness(
-        formation, gains, runs, seed=seed, box=(start["lo"], start["hi"]), min_spacing=MIN_SPACING, threads=0, **options
-    )
+    report = ewfc.robustness(formation, gains, runs, seed=seed, box=(lo, hi), min_spacing=MIN_SPACING, threads=0, **options)
     wall = time.perf_counter() - began
     close = np.asarray(report["min_distances"]) <= DELTA
     close_seeds = [int(s) for s in np.asarray(report["seeds"])[close]]
@@ -112,7 +129,7 @@ def study_row(design: Design, topology: str, assign: bool, runs: int, seed: int,
 
 
 HEADER = (
-    "| formation | N | box (m) | graph: M, rank / 2N-3 | assign | success | settling p50 / p90 / max (s) "
+    "| formation | N | box (m) | graph: M, rank / 2N-3, sigma | assign | success | settling p50 / p90 / max (s) "
     "| shape RMS p50 (m) | min distance (m) | runs <= delta (closest pair not an edge) | wall (s) |\n"
     "|---|---|---|---|---|---|---|---|---|---|---|"
 )
@@ -127,7 +144,7 @@ def markdown(row: dict[str, Any]) -> str:
     errors = f" ({len(report['errors'])} errors)" if report["errors"] else ""
     return (
         f"| {design.name} | {n} | {design.box_side:g} | {row['topology']}: {formation.m}, "
-        f"{ewfc.rigidity_rank(formation)} / {2 * n - 3} | {'on' if row['assign'] else 'off'} "
+        f"{ewfc.rigidity_rank(formation)} / {2 * n - 3}, {softest_mode(formation):.3f} | {'on' if row['assign'] else 'off'} "
         f"| {100 * report['success_rate']:.1f} %{errors} | {settled} | {row['rms_p50']:.3f} "
         f"| {report['min_distance']:.3f} | {row['close']} ({row['close_off_graph']}) | {row['wall']:.2f} |"
     )
