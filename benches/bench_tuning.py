@@ -44,18 +44,24 @@ def main() -> int:
     d_star = np.asarray(formation.desired_distances)
     delta = formation.delta
     dim = formation.m
-    bounds = ewfc.tune(formation, method="mmde", seed=0).bounds
-    assert bounds is not None
+    default_bounds = ewfc.tune(formation, method="mmde", seed=0).bounds
+    assert default_bounds is not None
+    bounds: tuple[float, float] = default_bounds
 
-    def objective(k: NDArray[np.float64]) -> NDArray[np.float64] | float:
-        """Eq. (18) for k of shape (M,) or, column-wise, (M, S) (scipy's vectorized)."""
+    def objective_columns(k: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Eq. (18) for each column of k, shape (M, S) (scipy's vectorized layout)."""
         d = delta + k * np.arcsinh(1.0 / np.sqrt(k))
-        if k.ndim == 1:
-            return float(np.mean((d_star - d) ** 2))
         return np.mean((d_star[:, None] - d) ** 2, axis=0)
 
-    check = np.random.default_rng(1).uniform(*bounds, size=dim)
-    assert abs(objective(check) - formation.objective(check)) <= 1e-12 * formation.objective(check)
+    def objective(k: NDArray[np.float64]) -> float:
+        """Eq. (18) for one gain vector k, shape (M,)."""
+        d = delta + k * np.arcsinh(1.0 / np.sqrt(k))
+        return float(np.mean((d_star - d) ** 2))
+
+    check = np.random.default_rng(1).uniform(bounds[0], bounds[1], size=dim)
+    reference = float(formation.objective(check))
+    assert abs(objective(check) - reference) <= 1e-12 * reference
+    assert abs(objective_columns(check[:, None])[0] - reference) <= 1e-12 * reference
 
     runs: dict[str, Run] = {}
 
@@ -86,8 +92,11 @@ def main() -> int:
 
                 def counted(k: NDArray[np.float64]) -> NDArray[np.float64] | float:
                     nonlocal evaluations
-                    evaluations += 1 if k.ndim == 1 else k.shape[1]
-                    return objective(k)
+                    if k.ndim == 1:
+                        evaluations += 1
+                        return objective(k)
+                    evaluations += k.shape[1]
+                    return objective_columns(k)
 
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
@@ -118,7 +127,7 @@ def main() -> int:
 
     def numpy_run(seed: int) -> tuple[float, int]:
         _, f_best, nfev = numpy_mmde(
-            lambda pop: objective(pop.T),
+            lambda pop: objective_columns(pop.T),
             dim,
             bounds,
             generations=GENERATIONS,
@@ -169,15 +178,15 @@ def main() -> int:
             seed += 1
         results[name] = (statistics.median(times), statistics.median(f_bests), nfevs, len(times))
 
-    reference = results["ewfc mmde (in_place, default)"][0]
+    ewfc_time = results["ewfc mmde (in_place, default)"][0]
     print(f"Experiment 2 (M = {dim} edges, delta = {delta}), budget {BUDGET} evaluations, bounds {bounds}")
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, ewfc {getattr(ewfc, '__version__', '?')}")
     print()
     print("| contender | runs | median time per run | ratio to ewfc mmde | median f_best | nfev |")
     print("|---|---:|---:|---:|---:|---:|")
     for name, (t, f_best, nfevs, n) in results.items():
-        nfev = str(nfevs[0]) if len(set(nfevs)) == 1 else f"{min(nfevs)}-{max(nfevs)}"
-        print(f"| {name} | {n} | {t * 1e3:.3f} ms | {t / reference:.3g}x | {f_best:.2e} | {nfev} |")
+        nfev_text = str(nfevs[0]) if len(set(nfevs)) == 1 else f"{min(nfevs)}-{max(nfevs)}"
+        print(f"| {name} | {n} | {t * 1e3:.3f} ms | {t / ewfc_time:.3g}x | {f_best:.2e} | {nfev_text} |")
     mmde_nfev = {n: results[n][2][0] for n in results if "exact" not in n}
     bad = {n: v for n, v in mmde_nfev.items() if v != BUDGET}
     if bad:
