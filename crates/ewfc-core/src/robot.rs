@@ -102,6 +102,15 @@ impl RobotParams {
         }
     }
 
+    /// A bound on how far point B moves per second under the limits, `v_max + b w_max`,
+    /// or `None` without saturation. Point B's true speed is at most
+    /// `sqrt(v_max² + (b w_max)²)`, but a fixed step (Euler or RK4) moves the axle by at
+    /// most `v_max dt` and turns B about it by at most `b w_max dt`, so only the sum
+    /// bounds a step of any integrator.
+    pub fn point_b_speed_bound(&self) -> Option<f64> {
+        (self.saturation != Saturation::Off).then(|| self.v_max + self.b * self.w_max)
+    }
+
     /// Wheel command for a desired velocity `u` of point B: the linearization of eq. (4)
     /// followed by [`RobotParams::saturate`]. `trig = [cos θ, sin θ]`.
     #[inline]

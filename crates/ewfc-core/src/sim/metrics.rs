@@ -4,8 +4,10 @@
 //! The control law of eq. (11) only fixes distances, so a formation may end translated,
 //! rotated or mirrored; both shape errors are invariant to all three.
 
+use super::closest::ClosestPair;
 use crate::control::centroid;
 use crate::error::{Error, Result};
+use crate::formation::Formation;
 
 /// Largest `| ||a_i - a_j|| - ||b_i - b_j|| |` over all pairs `i < j` (not only edges).
 pub fn max_distance_error(target: &[[f64; 2]], achieved: &[[f64; 2]]) -> Result<f64> {
@@ -111,12 +113,27 @@ pub struct Metrics {
     pub success: bool,
 }
 
+/// Formations up to this size measure the per-step shape error and closest approach
+/// over all N(N-1)/2 pairs; larger ones measure the shape error on the graph's edges and
+/// find the closest approach with [`ClosestPair`], so a step costs O(N + M) and memory
+/// stays linear in N. Final errors are always over all pairs.
+pub const ALL_PAIRS_UP_TO: usize = 64;
+
+/// The pairs the per-step shape error is measured on, with their desired distances.
+#[derive(Debug, Clone)]
+enum Watched {
+    /// Every pair `i < j`, in row order.
+    AllPairs(Vec<f64>),
+    /// The graph's edges.
+    Edges(Vec<(usize, usize)>, Vec<f64>),
+}
+
 /// Per-step bookkeeping behind [`Metrics`]; allocation-free after construction.
 #[derive(Debug, Clone)]
 pub(crate) struct Monitor {
     n: usize,
-    /// Desired distance of every pair `i < j`, in row order.
-    desired: Vec<f64>,
+    watched: Watched,
+    closest: ClosestPair,
     settle_tol: f64,
     settled_since: Option<f64>,
     min_distance: f64,
@@ -125,20 +142,38 @@ pub(crate) struct Monitor {
     saturated_steps: Vec<usize>,
     clamped: usize,
     updates: usize,
+    /// How far any pair distance can shrink per step (2 x the point-B speed bound x dt),
+    /// if the commands are bounded.
+    shrink_per_step: Option<f64>,
+    /// Steps during which no pair can come closer than the running minimum.
+    skip: usize,
 }
 
+/// Extra width of the closest-pair search beyond the running minimum, in steps of
+/// `shrink_per_step`: a search that finds no pair within it can skip that many steps.
+const LOOKAHEAD_STEPS: f64 = 16.0;
+
 impl Monitor {
-    pub(crate) fn new(biases: &[[f64; 2]], settle_tol: f64) -> Self {
-        let n = biases.len();
-        let mut desired = Vec::with_capacity(n * n.saturating_sub(1) / 2);
-        for i in 0..n {
-            for j in i + 1..n {
-                desired.push(dist(biases[i], biases[j]));
+    /// `shrink_per_step` bounds how much a pair distance can shrink in one step
+    /// (`None`: unbounded, search every step).
+    pub(crate) fn new(formation: &Formation, settle_tol: f64, shrink_per_step: Option<f64>) -> Self {
+        let n = formation.graph().n();
+        let watched = if n <= ALL_PAIRS_UP_TO {
+            let h: Vec<[f64; 2]> = formation.biases().iter().map(|p| [p.x, p.y]).collect();
+            let mut desired = Vec::with_capacity(n * n.saturating_sub(1) / 2);
+            for i in 0..n {
+                for j in i + 1..n {
+                    desired.push(dist(h[i], h[j]));
+                }
             }
-        }
+            Watched::AllPairs(desired)
+        } else {
+            Watched::Edges(formation.graph().edges().to_vec(), formation.desired_distances().to_vec())
+        };
         Monitor {
             n,
-            desired,
+            closest: ClosestPair::new(if n <= ALL_PAIRS_UP_TO { 0 } else { n }),
+            watched,
             settle_tol,
             settled_since: None,
             min_distance: f64::INFINITY,
@@ -147,6 +182,74 @@ impl Monitor {
             saturated_steps: vec![0; n],
             clamped: 0,
             updates: 0,
+            shrink_per_step,
+            skip: 0,
+        }
+    }
+
+    /// The shape error (max |d - d*| over the watched pairs) and, for all-pairs
+    /// formations, the closest pair of `z`.
+    fn scan(&self, z: &[[f64; 2]]) -> (f64, Option<(f64, usize, usize)>) {
+        let mut worst = 0.0f64;
+        match &self.watched {
+            Watched::AllPairs(desired) => {
+                let mut closest = (f64::INFINITY, 0, 1);
+                let mut pair = 0;
+                for i in 0..self.n {
+                    for j in i + 1..self.n {
+                        let d = dist(z[i], z[j]);
+                        worst = worst.max((d - desired[pair]).abs());
+                        if d < closest.0 {
+                            closest = (d, i, j);
+                        }
+                        pair += 1;
+                    }
+                }
+                (worst, Some(closest))
+            }
+            Watched::Edges(edges, desired) => {
+                for (&(i, j), &d_star) in edges.iter().zip(desired) {
+                    worst = worst.max((dist(z[i], z[j]) - d_star).abs());
+                }
+                (worst, None)
+            }
+        }
+    }
+
+    /// The closest pair of a large formation if it is closer than the running minimum
+    /// (the first time: widening the search until a pair is found).
+    ///
+    /// With bounded commands the search looks `LOOKAHEAD_STEPS` steps of shrinkage
+    /// beyond the running minimum; the nearest pair it sees (or its width, if it sees
+    /// none) tells how many following steps cannot produce a new minimum, and those
+    /// steps are skipped. The minimum found is the same as with a search every step.
+    fn closer_pair(&mut self, z: &[[f64; 2]]) -> Option<(f64, usize, usize)> {
+        if self.min_distance.is_finite() {
+            let Some(shrink) = self.shrink_per_step.filter(|s| *s > 0.0) else {
+                return self.closest.below(z, self.min_distance);
+            };
+            if self.skip > 0 {
+                self.skip -= 1;
+                return None;
+            }
+            let width = self.min_distance + LOOKAHEAD_STEPS * shrink;
+            let nearest = self.closest.below(z, width);
+            let d = nearest.map_or(width, |(d, _, _)| d);
+            // After k more steps every distance is still >= d - k shrink; no new
+            // minimum is possible while that stays >= the running minimum.
+            self.skip = ((d - self.min_distance) / shrink).floor().max(0.0) as usize;
+            return nearest.filter(|(d, _, _)| *d < self.min_distance);
+        }
+        let mut s = match &self.watched {
+            Watched::Edges(_, desired) => desired.iter().copied().fold(f64::INFINITY, f64::min),
+            Watched::AllPairs(_) => 1.0,
+        };
+        // Every pair is closer than the bounding box's diagonal, so this ends.
+        loop {
+            if let Some(found) = self.closest.below(z, s) {
+                return Some(found);
+            }
+            s *= 4.0;
         }
     }
 
@@ -154,23 +257,14 @@ impl Monitor {
     /// been below the tolerance (`None` if it is not below now).
     #[inline]
     pub(crate) fn observe(&mut self, t: f64, z: &[[f64; 2]]) -> Option<f64> {
-        let mut worst = 0.0f64;
-        let mut closest = (f64::INFINITY, 0, 1);
-        let mut pair = 0;
-        for i in 0..self.n {
-            for j in i + 1..self.n {
-                let d = dist(z[i], z[j]);
-                worst = worst.max((d - self.desired[pair]).abs());
-                if d < closest.0 {
-                    closest = (d, i, j);
-                }
-                pair += 1;
+        let (worst, closest) = self.scan(z);
+        let closest = closest.or_else(|| self.closer_pair(z));
+        if let Some((d, i, j)) = closest {
+            if d < self.min_distance {
+                self.min_distance = d;
+                self.min_distance_time = t;
+                self.min_distance_pair = (i, j);
             }
-        }
-        if closest.0 < self.min_distance {
-            self.min_distance = closest.0;
-            self.min_distance_time = t;
-            self.min_distance_pair = (closest.1, closest.2);
         }
         if worst < self.settle_tol {
             let since = *self.settled_since.get_or_insert(t);
@@ -244,7 +338,9 @@ mod tests {
     #[test]
     fn monitor_tracks_settling_and_closest_pair() {
         let target = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
-        let mut m = Monitor::new(&target, 0.02);
+        let h = target.iter().map(|p| nalgebra::Point2::new(p[0], p[1])).collect();
+        let formation = Formation::new(h, crate::graph::Graph::complete(3).unwrap(), 0.1, &[0.05]).unwrap();
+        let mut m = Monitor::new(&formation, 0.02, None);
         assert_eq!(m.observe(0.0, &[[0.0, 0.0], [0.5, 0.0], [0.0, 1.0]]), None);
         assert_eq!(m.observe(1.0, &[[0.0, 0.0], [1.01, 0.0], [0.0, 1.0]]), Some(0.0));
         assert_eq!(m.observe(2.0, &[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), Some(1.0));

@@ -6,6 +6,7 @@
 //! Every step is observed for the metrics; every `record_every`-th is stored in the
 //! [`Trajectory`]. The loop allocates nothing.
 
+mod closest;
 pub mod initial;
 pub mod integrate;
 pub mod metrics;
@@ -223,7 +224,8 @@ pub fn simulate(
     let goal = path.as_ref().map(|p| (p.goal(), p.tolerance()));
     controller.set_reference(path);
     let biases: Vec<[f64; 2]> = formation.biases().iter().map(|h| [h.x, h.y]).collect();
-    let mut monitor = Monitor::new(&biases, options.settle_tol);
+    let shrink = params.point_b_speed_bound().map(|v| 2.0 * v * options.dt);
+    let mut monitor = Monitor::new(formation, options.settle_tol, shrink);
     let mut trajectory = Trajectory::with_capacity(frames, n);
     let mut cmd = Command::default();
     let dt = options.dt;
