@@ -3,7 +3,8 @@
 - ``ewfc reproduce``: the paper's four cases into a report (tables, metrics, figures).
 - ``ewfc tune``: the gains of a formation as a table or JSON.
 - ``ewfc simulate``: tune, then simulate, with figures and an animation on request.
-- ``ewfc robustness``: simulate from many seeded random starts on all cores.
+- ``ewfc robustness``: simulate from many seeded random starts on all cores (or on Dask).
+- ``ewfc sweep``: a sweep file's cases on Dask or locally (:mod:`ewfc.sweep`).
 - ``ewfc init``: write a commented experiment file with the paper's defaults.
 - ``ewfc ros run|fake|record|plot`` and ``ewfc plot``: the ROS 2 side (:mod:`ewfc.ros2`).
 
@@ -27,6 +28,7 @@ import numpy as np
 from ewfc import config, presets
 from ewfc._core import Formation, InputError, NumericalError, TuneResult
 from ewfc.simulation import SIM_DEFAULTS, simulate
+from ewfc.sweep import command as sweep_command
 from ewfc.tuning import METHODS, MMDE_DEFAULTS, tune
 
 #: MMDE flags of the CLI and the option each sets.
@@ -35,7 +37,8 @@ MMDE_FLAGS = {"generations": "generations", "population": "population", "F": "F"
 #: Simulation flags of the CLI and the option each sets.
 SIM_FLAGS = {"duration": "duration", "dt": "dt", "integrator": "integrator", "assign": "assign"}
 #: Robustness flags of the CLI and the option each sets.
-STUDY_FLAGS = {"runs": "runs", "runs_seed": "seed", "min_spacing": "min_spacing", "threads": "threads", "box": "box"}
+STUDY_FLAGS = {"runs": "runs", "runs_seed": "seed", "min_spacing": "min_spacing", "threads": "threads", "box": "box",
+               "scheduler": "scheduler"}
 #: Defaults of a robustness study (``ewfc.robustness``) without an experiment file.
 STUDY_DEFAULTS = {"runs": 200, "seed": 0, "box": ((-2.0, -2.0), (2.0, 2.0)), "min_spacing": 0.5, "threads": 0}
 
@@ -200,9 +203,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _study(job: Job, gains: TuneResult | np.ndarray, assign: Any, quiet: bool) -> dict[str, Any]:
     from tqdm import tqdm
 
-    from ewfc.batch import robustness
+    from ewfc import batch, sweep
 
     study = dict(job.study)
+    robustness = sweep.robustness if "scheduler" in study else batch.robustness
     runs = study.pop("runs")
     with tqdm(total=runs, unit="run", file=sys.stderr, leave=False, disable=quiet) as bar:
         def progress(done: int, total: int) -> None:
@@ -336,7 +340,17 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--duration", type=float, help="simulated time per run (s)")
     b.add_argument("--dt", type=float, help="integration step (s)")
     b.add_argument("--integrator", choices=["euler", "rk4"])
+    b.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (tcp://host:8786), see docs/dask.md")
     b.set_defaults(run=_cmd_robustness)
+    w = sub.add_parser("sweep", help="a sweep file's cases on a Dask cluster or on all cores (see docs/dask.md)")
+    w.add_argument("file", help="sweep file (YAML): base, cases, grid")
+    w.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (default: run here)")
+    w.add_argument("--out", metavar="FILE", help="results file (.npz or .parquet), written as chunks finish")
+    w.add_argument("--chunk", type=int, help="runs per chunk (default: the file's, else 500)")
+    w.add_argument("--threads", type=int, help="core threads per chunk (default: the cores shared among workers)")
+    w.add_argument("--restart", action="store_true", help="discard the chunks of an unfinished run of --out")
+    w.add_argument("--json", action="store_true", help="print the per-case summary as JSON")
+    w.set_defaults(run=sweep_command)
     # Listed for --help; main() hands their arguments to ewfc.ros2.cli unparsed.
     sub.add_parser("ros", help="ROS 2: run the bridge, a fake fleet, record and plot (see docs/ros2.md)")
     sub.add_parser("plot", help="draw the paper's figures from a recorded run (MCAP); same as `ewfc ros plot`")
