@@ -136,3 +136,12 @@ def test_robustness_command_reports_the_study() -> None:
     rates = [float(line.split("success rate ")[1].split("%")[0]) for line in both.stdout.splitlines()
              if "success rate" in line]
     assert len(rates) == 2 and rates[1] >= 98.0 and rates[0] < rates[1]
+
+
+def test_mmde_far_from_the_optimum_suggests_exact(tmp_path: Path) -> None:
+    path = tmp_path / "h.json"
+    path.write_text(json.dumps(np.random.default_rng(1).uniform(-3, 3, (10, 2)).tolist()))
+    out = run("tune", "--biases", str(path), "--method", "mmde", "--seed", "1")
+    assert out.returncode == 0 and "--method exact solves this formation" in out.stderr
+    fine = run("tune", "--preset", "experiment2", "--method", "mmde", "--seed", "1")
+    assert fine.returncode == 0 and "warning" not in fine.stderr

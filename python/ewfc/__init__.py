@@ -10,7 +10,7 @@ Experiment files (YAML) are read by :mod:`ewfc.config` (``import ewfc.config``; 
 of ``import ewfc`` because pydantic and PyYAML take a third of a second to import).
 """
 
-from ewfc import presets
+from ewfc import presets, shapes
 from ewfc._core import (
     REPULSION_CAP,
     Assignment,
@@ -60,6 +60,7 @@ __all__ = [
     "random_poses",
     "rigidity_rank",
     "robustness",
+    "shapes",
     "simulate",
     "simulate_many",
     "topology_edges",

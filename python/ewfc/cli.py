@@ -17,6 +17,7 @@ status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from dataclasses import dataclass
@@ -110,11 +111,28 @@ def _job(args: argparse.Namespace) -> Job:
                {**SIM_DEFAULTS, **sim_flags}, initial, None, {**STUDY_DEFAULTS, **study_flags})
 
 
+#: MMDE gains further than this (relative, on any edge) from the exact ones get a warning.
+MMDE_WARN_REL_ERROR = 1e-4
+
+
+def _warn_if_mmde_is_far(result: TuneResult, formation: Formation) -> None:
+    """MMDE stalls on large formations (see BENCHMARKS.md); when its gains are off the
+    optimum the exact method reaches, say so on stderr and suggest it."""
+    exact = tune(formation, "exact")
+    worst = float(np.max(np.abs(result.k - exact.k) / exact.k))
+    if worst > MMDE_WARN_REL_ERROR:
+        print(f"ewfc: warning: MMDE stopped at f_best = {result.f_best:.3e} after {result.generations} generations "
+              f"with a gain {worst:.1%} off the optimum; the objective (eq. 18) is separable and "
+              f"--method exact solves this formation to f = {exact.f_best:.1e}", file=sys.stderr)
+
+
 def _gains(job: Job) -> TuneResult | np.ndarray:
     if job.gains is not None:
         return job.gains
     if job.method == "mmde":
-        return tune(job.formation, "mmde", **job.mmde)
+        result = tune(job.formation, "mmde", **job.mmde)
+        _warn_if_mmde_is_far(result, job.formation)
+        return result
     return tune(job.formation, "exact")
 
 
@@ -154,10 +172,8 @@ def _print_table(result: TuneResult, formation: Formation, preset: presets.Prese
 
 def _cmd_tune(args: argparse.Namespace) -> int:
     job = _job(args)
-    if job.method == "mmde":
-        result = tune(job.formation, "mmde", **job.mmde)
-    else:
-        result = tune(job.formation, "exact")
+    result = _gains(dataclasses.replace(job, gains=None))
+    assert isinstance(result, TuneResult)
     if args.json:
         print(json.dumps(_result_json(result, job.formation), indent=2))
     else:
