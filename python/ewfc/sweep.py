@@ -319,7 +319,7 @@ class _Store:
 
     def put(self, offset: int, rows: dict[str, np.ndarray]) -> None:
         """Writes one finished chunk."""
-        _atomic(self.parts / f"chunk-{offset:012d}.npz", lambda p: np.savez(p, **rows))
+        _atomic(self.parts / f"chunk-{offset:012d}.npz", lambda p: np.savez(p, **rows))  # type: ignore[arg-type]
 
     def finish(self, result: SweepResult) -> None:
         """Writes the complete result with its config, then drops the parts."""
@@ -332,7 +332,7 @@ def _write(path: Path, kind: str, result: SweepResult) -> None:
     config = json.dumps(result.config)
     if kind == ".npz":
         with open(path, "wb") as f:
-            np.savez(f, **result.table, __sweep__=np.array(config), __complete__=np.array(result.complete))
+            np.savez(f, **result.table, __sweep__=np.array(config), __complete__=np.array(result.complete))  # type: ignore[arg-type]
         return
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -410,7 +410,7 @@ def _client(scheduler: str | Client) -> Iterator[Client]:
 
 
 @contextlib.contextmanager
-def _reporter(progress: bool | Progress | None, total: int) -> Iterator[Callable[[int], None]]:
+def _reporter(progress: bool | Progress | None, total: int) -> Iterator[Callable[[int], object]]:
     """A ``report(done)`` feeding ``progress(done, total)``, a tqdm bar (True) or nothing."""
     if progress is True:
         from tqdm import tqdm
@@ -429,7 +429,7 @@ def _execute(
     scheduler: str | Client | None,
     threads: int,
     retries: int,
-    report: Callable[[int], None],
+    report: Callable[[int], object],
 ) -> None:
     """Runs the chunks not yet ``done`` and hands each result to ``accept`` as it comes."""
     todo = [c for c in plan if c.offset not in done]
