@@ -384,6 +384,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = argparse.Namespace(run=_cmd_ros, ros_args=ROS_COMMANDS[argv[0]] + argv[1:])
     else:
         args = _parser().parse_args(argv)
+    return run_guarded(args)
+
+
+def run_guarded(args: argparse.Namespace) -> int:
+    """Runs ``args.run(args)``; bad input ends with one ``ewfc: error: ...`` line and
+    status 2, Ctrl-C with status 130, never a traceback."""
     try:
         return int(args.run(args))
     except (InputError, NumericalError, OSError, ValueError) as err:

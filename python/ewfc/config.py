@@ -175,6 +175,13 @@ Biases = Annotated[list[list[float]], _shape(2, "robot [x, y]")]
 Poses = Annotated[list[list[float]], _shape(3, "robot [x, y, theta]")]
 Edge = Annotated[list[Annotated[int, Field(ge=0)]], _pair("[i, j]")]
 Template = Annotated[str, AfterValidator(_ros_template)]
+#: A start box of the axles, ``[[x_min, y_min], [x_max, y_max]]`` (m).
+StartBox = Annotated[
+    list[Point],
+    _pair("[[x_min, y_min], [x_max, y_max]]"),
+    _check(lambda v: v[0][0] < v[1][0] and v[0][1] < v[1][1],
+           "must be [[x_min, y_min], [x_max, y_max]] with x_min < x_max and y_min < y_max, got {value}"),
+]
 
 
 class _Section(BaseModel):
@@ -246,12 +253,7 @@ class RandomLayout(_Section):
     """Seeded random starts: axles uniform in the box, points B ``min_spacing`` apart."""
 
     seed: Seed = 0
-    box: Annotated[
-        list[Point],
-        _pair("[[x_min, y_min], [x_max, y_max]]"),
-        _check(lambda v: v[0][0] < v[1][0] and v[0][1] < v[1][1],
-               "must be [[x_min, y_min], [x_max, y_max]] with x_min < x_max and y_min < y_max, got {value}"),
-    ] = [[-2.0, -2.0], [2.0, 2.0]]
+    box: StartBox = [[-2.0, -2.0], [2.0, 2.0]]
     min_spacing: Positive = 0.5
 
 
@@ -369,12 +371,7 @@ class RobustnessSection(_Section):
 
     runs: Annotated[int, Field(ge=1)] = 200
     seed: Seed = 0
-    box: Annotated[
-        list[Point],
-        _pair("[[x_min, y_min], [x_max, y_max]]"),
-        _check(lambda v: v[0][0] < v[1][0] and v[0][1] < v[1][1],
-               "must be [[x_min, y_min], [x_max, y_max]] with x_min < x_max and y_min < y_max, got {value}"),
-    ] = [[-2.0, -2.0], [2.0, 2.0]]
+    box: StartBox = [[-2.0, -2.0], [2.0, 2.0]]
     min_spacing: Positive = 0.5
     threads: Annotated[int, Field(ge=0)] = 0
 

@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from ewfc import InputError, NumericalError, config
+from ewfc import InputError, config
 from ewfc.ros2 import logic
 
 
@@ -106,10 +106,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ewfc.ros2")
     register(parser.add_subparsers(dest="command"))
     args = parser.parse_args(["ros", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return int(args.run(args))
-    except (InputError, NumericalError, OSError, ValueError) as err:
-        print(f"ewfc: error: {err}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        return 130
+    from ewfc.cli import run_guarded
+
+    return run_guarded(args)
