@@ -16,6 +16,9 @@ import time
 import ewfc
 from ewfc import sweep as sw
 
+#: Chunks of the per-chunk overhead measurement.
+TINY_CHUNKS = 400
+
 
 def timed(cases: list[sw.Case], **kwargs: object) -> tuple[float, sw.SweepResult]:
     """Wall time of one sweep, and its result."""
@@ -50,6 +53,10 @@ def main() -> None:
                 wall, result = timed(cases, chunk=chunk, threads=1, scheduler=client)
                 assert all(result.table[k].tobytes() == reference.table[k].tobytes() for k in reference.table)
                 walls.setdefault(str(chunk), []).append(wall)
+        # the cost of a chunk itself: chunks of one 0.01 s run, on the cluster vs here
+        tiny = [sw.Case.of(f, ewfc.tune(f, "exact"), runs=TINY_CHUNKS, duration=0.01)]
+        tiny_local = statistics.median(timed(tiny, chunk=1)[0] for _ in range(repeats))
+        tiny_dask = statistics.median(timed(tiny, chunk=1, threads=1, scheduler=client)[0] for _ in range(repeats))
     local = statistics.median(walls["local"])
     print(f"{runs} simulations of Experiment 2 (60 s at dt = 0.01), median of {repeats}")
     print(f"| run | wall (s) | per sim (ms) | chunks | overhead per chunk (ms) |")
@@ -59,6 +66,10 @@ def main() -> None:
         wall, n = statistics.median(walls[str(chunk)]), -(-runs // chunk)
         print(f"| LocalCluster 2 procs x 1 thread, chunk {chunk} | {wall:.2f} | {1e3 * wall / runs:.3f} | {n} "
               f"| {1e3 * (wall - local) / n:.1f} |")
+    print(f"| {TINY_CHUNKS} chunks of one 0.01 s run: local | {tiny_local:.2f} | | {TINY_CHUNKS} "
+          f"| {1e3 * tiny_local / TINY_CHUNKS:.2f} |")
+    print(f"| {TINY_CHUNKS} chunks of one 0.01 s run: LocalCluster | {tiny_dask:.2f} | | {TINY_CHUNKS} "
+          f"| {1e3 * tiny_dask / TINY_CHUNKS:.2f} |")
     print("results identical to the local run: yes")
 
 
