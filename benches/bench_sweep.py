@@ -14,7 +14,7 @@ import statistics
 import time
 
 import ewfc
-from ewfc import sweep as sw
+from ewfc import sweeps as sw
 
 #: Chunks of the per-chunk overhead measurement.
 TINY_CHUNKS = 400

@@ -1,4 +1,4 @@
-"""Sweeps on Dask (ewfc.sweep): on a LocalCluster of 2 worker processes the results are
+"""Sweeps on Dask (ewfc.sweeps): on a LocalCluster of 2 worker processes the results are
 bit-identical to the local threaded run, a worker killed mid-sweep changes nothing, a bad
 task names its index, files are written as chunks finish and resume, and the CLI routes
 through the cluster. Every process stays on 127.0.0.1."""
@@ -20,7 +20,7 @@ import yaml  # type: ignore[import-untyped]
 
 import ewfc
 from ewfc import cli
-from ewfc import sweep as sw
+from ewfc import sweeps as sw
 
 distributed = pytest.importorskip("distributed")
 
@@ -65,7 +65,7 @@ def _same_report(a: dict[str, Any], b: dict[str, Any]) -> None:
 
 
 def test_import_ewfc_does_not_import_dask() -> None:
-    code = "import sys, ewfc, ewfc.sweep, ewfc.cli; sys.exit(any(m.split('.')[0] in ('dask', 'distributed') for m in sys.modules))"
+    code = "import sys, ewfc, ewfc.sweeps, ewfc.cli; sys.exit(any(m.split('.')[0] in ('dask', 'distributed') for m in sys.modules))"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 

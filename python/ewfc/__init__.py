@@ -33,6 +33,7 @@ from ewfc._core import (
 from ewfc.assignment import assign, formation_for
 from ewfc.batch import robustness, simulate_many, tune_many
 from ewfc.simulation import control, simulate
+from ewfc.sweeps import sweep
 from ewfc.topology import RigidityWarning, check_rigidity
 from ewfc.tuning import tune
 
@@ -63,6 +64,7 @@ __all__ = [
     "shapes",
     "simulate",
     "simulate_many",
+    "sweep",
     "topology_edges",
     "tune",
     "tune_many",

@@ -4,7 +4,7 @@
 - ``ewfc tune``: the gains of a formation as a table or JSON.
 - ``ewfc simulate``: tune, then simulate, with figures and an animation on request.
 - ``ewfc robustness``: simulate from many seeded random starts on all cores (or on Dask).
-- ``ewfc sweep``: a sweep file's cases on Dask or locally (:mod:`ewfc.sweep`).
+- ``ewfc sweep``: a sweep file's cases on Dask or locally (:mod:`ewfc.sweeps`).
 - ``ewfc init``: write a commented experiment file with the paper's defaults.
 - ``ewfc ros run|fake|record|plot`` and ``ewfc plot``: the ROS 2 side (:mod:`ewfc.ros2`).
 
@@ -29,7 +29,7 @@ import numpy as np
 from ewfc import config, presets
 from ewfc._core import Formation, InputError, NumericalError, TuneResult
 from ewfc.simulation import SIM_DEFAULTS, simulate
-from ewfc.sweep import command as sweep_command
+from ewfc.sweeps import command as sweep_command
 from ewfc.tuning import METHODS, MMDE_DEFAULTS, tune
 
 #: MMDE flags of the CLI and the option each sets.
@@ -219,10 +219,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _study(job: Job, gains: TuneResult | np.ndarray, assign: Any, quiet: bool) -> dict[str, Any]:
     from tqdm import tqdm
 
-    from ewfc import batch, sweep
+    from ewfc import batch, sweeps
 
     study = dict(job.study)
-    robustness = sweep.robustness if "scheduler" in study else batch.robustness
+    robustness = sweeps.robustness if "scheduler" in study else batch.robustness
     runs = study.pop("runs")
     with tqdm(total=runs, unit="run", file=sys.stderr, leave=False, disable=quiet) as bar:
         def progress(done: int, total: int) -> None:
@@ -392,7 +392,9 @@ def run_guarded(args: argparse.Namespace) -> int:
     status 2, Ctrl-C with status 130, never a traceback."""
     try:
         return int(args.run(args))
-    except (InputError, NumericalError, OSError, ValueError) as err:
+    except (InputError, NumericalError, OSError, ValueError, RuntimeError) as err:
+        # RuntimeError: a sweep whose chunk failed after its retries (SweepError), or
+        # an internal error of the core, which says so itself.
         print(f"ewfc: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
