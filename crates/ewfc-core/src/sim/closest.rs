@@ -46,9 +46,8 @@ impl ClosestPair {
         ((h ^ (h >> 29)) as usize) & (self.start.len() - 2)
     }
 
-    /// The closest pair `(d, i, j)`, `i < j`, among the pairs of `z` closer than `s`
-    /// (`s > 0`), or `None` if no pair is. Ties go to the first pair found.
-    pub(crate) fn below(&mut self, z: &[[f64; 2]], s: f64) -> Option<(f64, usize, usize)> {
+    /// Hashes the points of `z` into cells of side `s` (counting sort into buckets).
+    fn index(&mut self, z: &[[f64; 2]], s: f64) {
         let n = z.len();
         if n > self.order.len() {
             *self = ClosestPair::new(n);
@@ -71,9 +70,14 @@ impl ClosestPair {
             self.order[self.fill[b] as usize] = i as u32;
             self.fill[b] += 1;
         }
-        let mut best: Option<(f64, usize, usize)> = None;
-        let mut bound = s;
-        for i in 0..n {
+    }
+
+    /// Calls `visit(d, i, j)` for every pair `i < j` of `z` closer than `s` (`s > 0`),
+    /// in increasing `i`; a pair may be visited more than once when hashed cells share
+    /// a bucket.
+    fn each_pair_below(&mut self, z: &[[f64; 2]], s: f64, mut visit: impl FnMut(f64, usize, usize)) {
+        self.index(z, s);
+        for i in 0..z.len() {
             let (cx, cy) = self.cell[i];
             for dx in -1..=1 {
                 for dy in -1..=1 {
@@ -85,14 +89,24 @@ impl ClosestPair {
                         }
                         let (ex, ey) = (z[i][0] - z[j][0], z[i][1] - z[j][1]);
                         let d = (ex * ex + ey * ey).sqrt();
-                        if d < bound {
-                            bound = d;
-                            best = Some((d, i, j));
+                        if d < s {
+                            visit(d, i, j);
                         }
                     }
                 }
             }
         }
+    }
+
+    /// The closest pair `(d, i, j)`, `i < j`, among the pairs of `z` closer than `s`
+    /// (`s > 0`), or `None` if no pair is. Ties go to the first pair found.
+    pub(crate) fn below(&mut self, z: &[[f64; 2]], s: f64) -> Option<(f64, usize, usize)> {
+        let mut best: Option<(f64, usize, usize)> = None;
+        self.each_pair_below(z, s, |d, i, j| {
+            if best.is_none_or(|b| d < b.0) {
+                best = Some((d, i, j));
+            }
+        });
         best
     }
 }
