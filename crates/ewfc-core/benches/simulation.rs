@@ -1,7 +1,8 @@
 //! Criterion benches of the closed loop: one control step (eqs. 2, 4, 11, 12 for every
 //! robot and edge) on complete graphs of N = 5, 100 and 1000 robots (ids name N; M =
-//! N (N - 1) / 2 edges), and the Experiment 2 preset simulated for 60 s at dt = 0.01 s
-//! (6000 steps, every step recorded) with both integrators.
+//! N (N - 1) / 2 edges), the 1000-robot step on 1 and 2 threads
+//! (`control_step_threads/complete/1000/{1,2}`), and the Experiment 2 preset simulated
+//! for 60 s at dt = 0.01 s (6000 steps, every step recorded) with both integrators.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use ewfc_core::rng::Rng;
@@ -32,6 +33,20 @@ fn control_step(c: &mut Criterion) {
         let mut out = Command::default();
         group.throughput(Throughput::Elements((n * (n - 1) / 2) as u64));
         group.bench_with_input(BenchmarkId::new("complete", n), &poses, |b, poses| {
+            b.iter(|| {
+                controller.compute(black_box(poses), 0.0, &mut out).unwrap();
+                black_box(&out);
+            })
+        });
+    }
+    group.finish();
+    let mut group = c.benchmark_group("control_step_threads");
+    let (mut controller, poses) = grid_case(1000);
+    let mut out = Command::default();
+    group.throughput(Throughput::Elements(1000 * 999 / 2));
+    for threads in [1usize, 2] {
+        controller.set_threads(threads).unwrap();
+        group.bench_with_input(BenchmarkId::new("complete/1000", threads), &poses, |b, poses| {
             b.iter(|| {
                 controller.compute(black_box(poses), 0.0, &mut out).unwrap();
                 black_box(&out);

@@ -7,10 +7,16 @@
 //! call the same code. [`Controller`] is the reusable, allocation-free form used in the
 //! simulator's loop; `control` is a thin wrapper around it.
 //!
-//! The reduction order is fixed (edges in the graph's order, robots in index order), so
-//! the result is bit-for-bit reproducible.
+//! The step runs in two passes: the edge pass computes each edge's weight and
+//! `f_e = w_e (z_i - z_j)` into a buffer, the robot pass sums for each robot `r` the
+//! `∓f_e` of its incident edges in edge order (`-` when `r` is the edge's first end).
+//! That is the order of a serial scatter `u_i -= f_e, u_j += f_e` over the edges, and
+//! it does not depend on how the passes are split: with [`Controller::set_threads`] the
+//! edge pass is cut into edge ranges and the robot pass into robot ranges, on scoped std
+//! threads, and the result is bit for bit the same for any thread count.
 
-use crate::edge::weight;
+use crate::edge::weight_inv_k;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::formation::Formation;
 use crate::reference::ReferencePath;
@@ -44,14 +50,22 @@ impl Command {
     }
 }
 
-/// One edge's data, laid out contiguously for the edge loop.
+/// Edges from which a controller set to several threads splits its step over them;
+/// below, spawning would cost more than it saves and the step stays on the caller's thread.
+pub const PARALLEL_MIN_EDGES: usize = 20_000;
+
+/// One edge's data, laid out contiguously for the edge pass.
 #[derive(Debug, Clone, Copy)]
 struct EdgeTerm {
     i: u32,
     j: u32,
-    k: f64,
+    /// `1/k_ij`, so that the weight of eq. (12) takes one division.
+    inv_k: f64,
     alpha: f64,
 }
+
+/// Flag of an [`Controller::incidence`] entry whose robot is the edge's first end `i`.
+const FIRST_END: u32 = 1;
 
 /// The control law for one formation, gain set and robot model, with its workspace.
 ///
@@ -60,6 +74,15 @@ struct EdgeTerm {
 #[derive(Debug, Clone)]
 pub struct Controller {
     edges: Vec<EdgeTerm>,
+    /// Robot `r`'s incident edges are `incidence[offsets[r]..offsets[r + 1]]`.
+    offsets: Vec<usize>,
+    /// Per robot, its incident edges in increasing edge order, each as `e << 1`, or
+    /// `e << 1 | FIRST_END` when the robot is the edge's first end.
+    incidence: Vec<u32>,
+    /// `f_e = w_e (z_i - z_j)` per edge: the edge pass's output, the robot pass's input.
+    forces: Vec<[f64; 2]>,
+    /// Threads a step may use (see [`Controller::set_threads`]).
+    threads: usize,
     delta: f64,
     params: RobotParams,
     /// `[cos θ_i, sin θ_i]` of the poses last loaded.
@@ -81,17 +104,41 @@ impl Controller {
         if u32::try_from(graph.n()).is_err() {
             return Err(Error::invalid("graph.n", format!("at most {} robots, got {}", u32::MAX, graph.n())));
         }
+        if graph.m() > (u32::MAX >> 1) as usize {
+            return Err(Error::invalid("graph.m", format!("at most {} edges, got {}", u32::MAX >> 1, graph.m())));
+        }
+        let n = graph.n();
         let mut edges = Vec::with_capacity(graph.m());
+        let mut offsets = vec![0usize; n + 1];
         for (e, (&(i, j), (&k, &alpha))) in graph.edges().iter().zip(gains.iter().zip(formation.alpha())).enumerate() {
             if !(k.is_finite() && k > 0.0) {
                 require_positive(&format!("gains[{e}]"), k)?;
             }
             // Indices fit: n <= u32::MAX was checked above.
-            edges.push(EdgeTerm { i: i as u32, j: j as u32, k, alpha });
+            edges.push(EdgeTerm { i: i as u32, j: j as u32, inv_k: 1.0 / k, alpha });
+            offsets[i + 1] += 1;
+            offsets[j + 1] += 1;
         }
-        let n = graph.n();
+        for r in 0..n {
+            offsets[r + 1] += offsets[r];
+        }
+        // Filling in edge order keeps each robot's list sorted by edge index.
+        let mut fill = offsets.clone();
+        let mut incidence = vec![0u32; 2 * edges.len()];
+        for (e, edge) in edges.iter().enumerate() {
+            // e << 1 fits: m <= u32::MAX >> 1 was checked above.
+            let tag = (e as u32) << 1;
+            for (r, flag) in [(edge.i, FIRST_END), (edge.j, 0)] {
+                incidence[fill[r as usize]] = tag | flag;
+                fill[r as usize] += 1;
+            }
+        }
         Ok(Controller {
+            forces: vec![[0.0; 2]; edges.len()],
             edges,
+            offsets,
+            incidence,
+            threads: 1,
             delta: formation.delta(),
             params: *params,
             trig: vec![[1.0, 0.0]; n],
@@ -104,6 +151,19 @@ impl Controller {
     /// `reference` (see [`crate::reference`]); `None` removes it.
     pub fn set_reference(&mut self, reference: Option<ReferencePath>) {
         self.reference = reference;
+    }
+
+    /// Lets a step use up to `threads` threads (default 1) when the graph has at least
+    /// [`PARALLEL_MIN_EDGES`] edges. The commands are bit for bit the same for every
+    /// thread count. A step on several threads spawns them (`std::thread::scope`), which
+    /// pays off only for large graphs; simulations run inside a batch, which already uses
+    /// every core, should keep 1. Fails with [`Error::InvalidInput`] for 0.
+    pub fn set_threads(&mut self, threads: usize) -> Result<()> {
+        if threads == 0 {
+            return Err(Error::invalid("threads", "must be >= 1, got 0"));
+        }
+        self.threads = threads;
+        Ok(())
     }
 
     /// Number of robots N.
@@ -155,25 +215,53 @@ impl Controller {
     /// Eq. (11) edge by edge for the loaded poses, plus the reference term at time `t` if
     /// any, then eq. (4) and saturation per robot. Fails with [`Error::Numerical`]
     /// (context `control`) if a command is not finite.
-    pub(crate) fn command_into(&self, t: f64, out: &mut Command) -> Result<()> {
-        out.resize(self.n(), self.edges.len());
-        out.u.fill([0.0; 2]);
-        let mut clamped = 0;
-        for (edge, w_out) in self.edges.iter().zip(&mut out.weights) {
-            let (i, j) = (edge.i as usize, edge.j as usize);
-            let (zi, zj) = (self.z[i], self.z[j]);
-            let dx = zi[0] - zj[0];
-            let dy = zi[1] - zj[1];
-            let w = weight((dx * dx + dy * dy).sqrt(), edge.k, edge.alpha, self.delta);
-            clamped += usize::from(w.clamped);
-            *w_out = w.value;
-            // u_i -= w (z_i - z_j), u_j += w (z_i - z_j): equal and opposite (eq. 8).
-            let (fx, fy) = (w.value * dx, w.value * dy);
-            out.u[i][0] -= fx;
-            out.u[i][1] -= fy;
-            out.u[j][0] += fx;
-            out.u[j][1] += fy;
-        }
+    pub(crate) fn command_into(&mut self, t: f64, out: &mut Command) -> Result<()> {
+        let (n, m) = (self.n(), self.edges.len());
+        out.resize(n, m);
+        let threads = if m >= PARALLEL_MIN_EDGES { self.threads.min(n) } else { 1 };
+        let Controller { edges, offsets, incidence, forces, z, delta, .. } = self;
+        let (edges, offsets, incidence, z, delta) = (&edges[..], &offsets[..], &incidence[..], &z[..], *delta);
+        let clamped = if threads == 1 {
+            let clamped = edge_pass(edges, z, delta, &mut out.weights, forces);
+            robot_pass(offsets, incidence, forces, &mut out.u);
+            clamped
+        } else {
+            let clamped = AtomicUsize::new(0);
+            let chunk = m.div_ceil(threads);
+            std::thread::scope(|scope| {
+                let mut parts = edges.chunks(chunk).zip(out.weights.chunks_mut(chunk)).zip(forces.chunks_mut(chunk));
+                let own = parts.next();
+                for ((edges, weights), forces) in parts {
+                    let clamped = &clamped;
+                    scope.spawn(move || clamped.fetch_add(edge_pass(edges, z, delta, weights, forces), Ordering::Relaxed));
+                }
+                if let Some(((edges, weights), forces)) = own {
+                    clamped.fetch_add(edge_pass(edges, z, delta, weights, forces), Ordering::Relaxed);
+                }
+            });
+            let forces = &forces[..];
+            std::thread::scope(|scope| {
+                // Robot ranges with about equal numbers of incident edges.
+                let total = incidence.len();
+                let (mut rest, mut first) = (&mut out.u[..], 0);
+                for part in 1..=threads {
+                    let end = if part == threads {
+                        n
+                    } else {
+                        offsets[..n].partition_point(|&o| o < part * total / threads).max(first)
+                    };
+                    let (u, tail) = rest.split_at_mut(end - first);
+                    let offsets = &offsets[first..=end];
+                    if part == threads {
+                        robot_pass(offsets, incidence, forces, u);
+                    } else {
+                        scope.spawn(move || robot_pass(offsets, incidence, forces, u));
+                    }
+                    (rest, first) = (tail, end);
+                }
+            });
+            clamped.into_inner()
+        };
         out.clamped = clamped;
         if let Some(reference) = &self.reference {
             let (r, r_dot) = reference.at(t);
@@ -198,6 +286,53 @@ impl Controller {
             out.saturated[r] = wheel.saturated;
         }
         Ok(())
+    }
+}
+
+/// Edges the edge pass takes at a time: their differences `z_i - z_j` stay in L1.
+const BLOCK: usize = 128;
+
+/// The edge pass over a run of edges: the weight `w_e` of eq. (12) into `weights` and
+/// `f_e = w_e (z_i - z_j)`, the edge's term of eq. (8), into `forces`. Returns how many
+/// weights hit the repulsion cap.
+///
+/// Per block of [`BLOCK`] edges, a first loop gathers the differences `z_i - z_j`; the
+/// second, branch-free and over contiguous data, evaluates the weights in SIMD lanes.
+fn edge_pass(edges: &[EdgeTerm], z: &[[f64; 2]], delta: f64, weights: &mut [f64], forces: &mut [[f64; 2]]) -> usize {
+    let mut clamped = 0;
+    let mut diff = [[0.0f64; 2]; BLOCK];
+    for ((edges, weights), forces) in edges.chunks(BLOCK).zip(weights.chunks_mut(BLOCK)).zip(forces.chunks_mut(BLOCK)) {
+        for (edge, d) in edges.iter().zip(&mut diff) {
+            let (zi, zj) = (z[edge.i as usize], z[edge.j as usize]);
+            *d = [zi[0] - zj[0], zi[1] - zj[1]];
+        }
+        for (((edge, d), w_out), f_out) in edges.iter().zip(&diff).zip(weights.iter_mut()).zip(forces.iter_mut()) {
+            let w = weight_inv_k((d[0] * d[0] + d[1] * d[1]).sqrt(), edge.inv_k, edge.alpha, delta);
+            clamped += usize::from(w.clamped);
+            *w_out = w.value;
+            *f_out = [w.value * d[0], w.value * d[1]];
+        }
+    }
+    clamped
+}
+
+/// The robot pass for a run of robots: `u_r = Σ ∓f_e` over robot `r`'s incident edges
+/// in edge order (eqs. 8/11: the edge's first end `i` gets `-f_e`, its second end `j`
+/// gets `+f_e`). `offsets` holds the `u.len() + 1` bounds of these robots' lists.
+fn robot_pass(offsets: &[usize], incidence: &[u32], forces: &[[f64; 2]], u: &mut [[f64; 2]]) {
+    for (u_r, bounds) in u.iter_mut().zip(offsets.windows(2)) {
+        let mut acc = [0.0f64; 2];
+        for &entry in &incidence[bounds[0]..bounds[1]] {
+            let f = forces[(entry >> 1) as usize];
+            if entry & FIRST_END == FIRST_END {
+                acc[0] -= f[0];
+                acc[1] -= f[1];
+            } else {
+                acc[0] += f[0];
+                acc[1] += f[1];
+            }
+        }
+        *u_r = acc;
     }
 }
 

@@ -169,13 +169,83 @@ pub struct Weight {
     pub clamped: bool,
 }
 
-/// `csch²(u)` for `u > 0`, as `4e / (1 - e)²` with `e = exp(-2u)`: no overflow far
-/// away (it underflows to 0), and `expm1` keeps `1 - e` exact near the barrier.
-#[inline]
+/// High and low parts of ln 2 for the range reduction of [`exp_with_1m`] (fdlibm's
+/// split: the high part has 32 significant bits, so `n · LN2_HI` is exact for `|n| < 2^21`).
+const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+
+/// `1.5 · 2^52`: adding it rounds to an integer held in the low bits of the sum.
+const ROUND_SHIFTER: f64 = 6_755_399_441_055_744.0;
+
+/// Lowest argument of [`exp_with_1m`]: `exp(-708)` is still a normal number, and below it
+/// every csch² term is far under one ulp of 1, so the weight is `α` either way.
+const EXP_ARG_MIN: f64 = -708.0;
+
+/// Taylor coefficients `1/m!`, `m = 2..=13`, of `expm1(r) = r + r² Σ r^(m-2)/m!`. On
+/// `|r| <= ln(2)/2` the first term left out, `r^14/14!`, is below 0.05 ulp of `r`.
+const EXPM1_TAYLOR: [f64; 12] = [
+    1.0 / 2.0,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
+];
+
+/// `(e, 1 - e)` with `e = exp(x)` for `x` in `[EXP_ARG_MIN, 0]` (other arguments are
+/// moved to the nearest end), branch-free so that the edge loop can run it in SIMD lanes
+/// instead of calling libm's `exp` and `expm1`.
+///
+/// `x = n ln 2 + r` with `n = round(x / ln 2)` and `|r| <= ln(2)/2`; `p = expm1(r)` by
+/// the polynomial above, `e = 2^n (1 + p)` and `1 - e = (1 - 2^n) - 2^n p`, where
+/// `1 - 2^n` and `2^n p` are exact (`n <= 0`): `1 - e` keeps full relative accuracy near
+/// `x = 0`, where `1 - exp(x)` would cancel. Both are within about 2 ulp.
+#[inline(always)]
+fn exp_with_1m(x: f64) -> (f64, f64) {
+    let x = x.max(EXP_ARG_MIN).min(0.0);
+    let shifted = x * std::f64::consts::LOG2_E + ROUND_SHIFTER;
+    let n = shifted - ROUND_SHIFTER;
+    let r = (x - n * LN2_HI) - n * LN2_LO;
+    // Estrin's scheme: a third of Horner's dependency chain, so that successive edges
+    // overlap in the CPU.
+    let c = EXPM1_TAYLOR;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let pair = |m: usize| c[2 * m] + c[2 * m + 1] * r;
+    let (b0, b1, b2) = (pair(0) + pair(1) * r2, pair(2) + pair(3) * r2, pair(4) + pair(5) * r2);
+    let p = r + r2 * (b0 + r4 * (b1 + r4 * b2));
+    // The low bits of `shifted` hold n (two's complement, |n| <= 1022): 2^n has the
+    // biased exponent n + 1023.
+    let n_bits = shifted.to_bits().wrapping_sub(ROUND_SHIFTER.to_bits());
+    let scale = f64::from_bits(n_bits.wrapping_add(1023) << 52);
+    (scale * (1.0 + p), (1.0 - scale) - scale * p)
+}
+
+/// `csch²(u)` for `u > 0`, as `4e / (1 - e)²` with `e = exp(-2u)`: no overflow far away
+/// (tiny there), and `1 - e` from [`exp_with_1m`] keeps its accuracy near the barrier.
+#[inline(always)]
 fn csch2(u: f64) -> f64 {
-    let e = (-2.0 * u).exp();
-    let one_minus_e = if u > 0.35 { 1.0 - e } else { -(-2.0 * u).exp_m1() };
+    let (e, one_minus_e) = exp_with_1m(-2.0 * u);
     4.0 * e / (one_minus_e * one_minus_e)
+}
+
+/// [`weight`] with the reciprocal gain `inv_k = 1/k` given: one division per call. The
+/// controller keeps `1/k` per edge and calls this in its edge loop; `weight` is this
+/// with `1/k` formed on the spot. Branch-free (the clamp is a select).
+#[inline(always)]
+pub(crate) fn weight_inv_k(d: f64, inv_k: f64, alpha: f64, delta: f64) -> Weight {
+    let u = (d - delta) * inv_k;
+    let term = csch2(u) * inv_k;
+    // `!(u > 0)` also catches a NaN distance; there `term` is meaningless and unused.
+    let clamped = !(u > 0.0) | (term > REPULSION_CAP);
+    let capped = if clamped { REPULSION_CAP } else { term };
+    Weight { value: alpha * (1.0 - capped), clamped }
 }
 
 /// Edge weight of eq. (12): `w = α (1 - (1/k) csch²((d - δ)/k))` at distance `d`.
@@ -185,16 +255,7 @@ fn csch2(u: f64) -> f64 {
 /// never infinite or NaN. The caller guarantees `k > 0`, `α > 0`, `δ > 0`.
 #[inline]
 pub fn weight(d: f64, k: f64, alpha: f64, delta: f64) -> Weight {
-    let u = (d - delta) / k;
-    if !(u > 0.0) {
-        return Weight { value: alpha * (1.0 - REPULSION_CAP), clamped: true };
-    }
-    let term = csch2(u) / k;
-    if term > REPULSION_CAP {
-        Weight { value: alpha * (1.0 - REPULSION_CAP), clamped: true }
-    } else {
-        Weight { value: alpha * (1.0 - term), clamped: false }
-    }
+    weight_inv_k(d, 1.0 / k, alpha, delta)
 }
 
 #[cfg(test)]
@@ -268,6 +329,44 @@ mod tests {
         }
         let far = weight(1e6, 1.0, 0.05, 0.15);
         assert_eq!(far.value, 0.05);
+    }
+
+    #[test]
+    fn inlined_exp_matches_libm() {
+        let ulps = |a: f64, b: f64| (a - b).abs() / (f64::EPSILON * b.abs());
+        let mut x = -708.0;
+        while x < 0.0 {
+            let (e, one_minus_e) = exp_with_1m(x);
+            assert!(ulps(e, x.exp()) <= 2.0, "x={x}: {e} vs {}", x.exp());
+            assert!(ulps(one_minus_e, -x.exp_m1()) <= 2.0, "x={x}: {one_minus_e} vs {}", -x.exp_m1());
+            x = if x < -1.0 { x + 0.0137 } else if x < -1e-300 { x * 0.9993 } else { 0.0 };
+        }
+        for &x in &[-1e-300, -1e-17, -1e-8, -0.3465, -0.3467, -0.35, -700.0] {
+            let (e, one_minus_e) = exp_with_1m(x);
+            assert!(ulps(e, x.exp()) <= 2.0 && ulps(one_minus_e, -x.exp_m1()) <= 2.0, "x={x}");
+        }
+        // Out-of-range arguments go to the nearest end, never to inf or NaN.
+        assert_eq!(exp_with_1m(f64::NEG_INFINITY), exp_with_1m(EXP_ARG_MIN));
+        assert_eq!(exp_with_1m(f64::NAN), exp_with_1m(EXP_ARG_MIN));
+        assert_eq!(exp_with_1m(1.0), (1.0, 0.0));
+    }
+
+    #[test]
+    fn weight_matches_std_sinh_form() {
+        // Independent route: α (1 - 1/(k sinh²((d - δ)/k))) through std's sinh.
+        for &k in &[1e-4, 0.01, 0.5, 1.0, 4.18, 100.0, 1e4] {
+            for p in 1..=400 {
+                let d = 0.15 + k * (p as f64 * 0.02).powi(2);
+                let s = ((d - 0.15) / k).sinh();
+                let exact = 0.05 * (1.0 - 1.0 / (k * s * s));
+                let w = weight(d, k, 0.05, 0.15);
+                if w.clamped {
+                    assert!(1.0 / (k * s * s) > 0.999_999 * REPULSION_CAP, "k={k} d={d}");
+                } else {
+                    assert!((w.value - exact).abs() <= 1e-13 * exact.abs().max(0.05), "k={k} d={d}: {} vs {exact}", w.value);
+                }
+            }
+        }
     }
 
     #[test]

@@ -20,7 +20,7 @@ pub mod sim;
 pub mod tune;
 
 pub use assign::{assign_slots, assign_to_points, AssignOptions, Assignment};
-pub use control::{centroid, control, Command, Controller};
+pub use control::{centroid, control, Command, Controller, PARALLEL_MIN_EDGES};
 pub use reference::{Reference, ReferencePath};
 pub use edge::{equilibrium_distance, gain_for_distance, weight, Weight, REPULSION_CAP};
 pub use error::{Error, Result};

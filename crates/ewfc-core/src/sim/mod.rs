@@ -51,6 +51,11 @@ pub struct SimOptions {
     /// Assign robots to formation points from their starting points B before the run
     /// (see [`crate::assign`]); `None` keeps robot `i` on bias `h_i`.
     pub assign: Option<AssignOptions>,
+    /// Threads each control step may use (see [`Controller::set_threads`]): only graphs
+    /// of at least [`crate::control::PARALLEL_MIN_EDGES`] edges are split, with the same
+    /// bits for any count. Default 1, right for runs inside a batch, which already
+    /// spreads its tasks over the cores.
+    pub threads: usize,
 }
 
 impl Default for SimOptions {
@@ -65,6 +70,7 @@ impl Default for SimOptions {
             early_stop_after: None,
             reference: None,
             assign: None,
+            threads: 1,
         }
     }
 }
@@ -97,6 +103,9 @@ impl SimOptions {
         }
         if let Some(a) = &self.assign {
             a.validate()?;
+        }
+        if self.threads == 0 {
+            return Err(Error::invalid("simulation.threads", "must be >= 1, got 0"));
         }
         if self.record_every == 0 {
             return Err(Error::invalid("simulation.record_every", "must be >= 1, got 0"));
@@ -212,6 +221,7 @@ pub fn simulate(
     let formation = relabelled.as_ref().unwrap_or(formation);
     // Relabelling keeps the edge order, so the gains stay valid (see Assignment::apply).
     let mut controller = Controller::new(formation, gains, params)?;
+    controller.set_threads(options.threads)?;
     let frames = plan.steps / options.record_every + 2;
     if frames.saturating_mul(n * 7) > MAX_RECORDED {
         return Err(Error::invalid(

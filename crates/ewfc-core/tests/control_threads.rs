@@ -1,0 +1,118 @@
+//! The two-pass control step: the same bits for every thread count, the weights of
+//! `edge::weight` edge by edge, the sums of a serial scatter over the edges, and the
+//! clamped weights counted.
+
+use ewfc_core::rng::Rng;
+use ewfc_core::*;
+use nalgebra::Point2;
+use std::f64::consts::PI;
+
+/// A jittered grid of `n` robots (0.5 m pitch) on `graph`, exact gains, poses near the
+/// grid; `touching` pairs of robots are put with coincident points B (clamped weights).
+fn case(n: usize, graph: Graph, touching: usize) -> (Formation, Vec<f64>, Vec<[f64; 3]>) {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let biases: Vec<Point2<f64>> = (0..n).map(|i| Point2::new(0.5 * (i % side) as f64, 0.5 * (i / side) as f64)).collect();
+    let mut rng = Rng::new(7);
+    let mut poses: Vec<[f64; 3]> = biases
+        .iter()
+        .map(|h| [h.x + rng.uniform_in(-0.1, 0.1), h.y + rng.uniform_in(-0.1, 0.1), rng.uniform_in(-PI, PI)])
+        .collect();
+    for t in 0..touching {
+        let (a, b) = (2 * t, 2 * t + 1);
+        let th = poses[a][2];
+        // Robot b faces robot a with the same point B.
+        poses[b] = [poses[a][0] + 0.16 * th.cos(), poses[a][1] + 0.16 * th.sin(), th + PI];
+    }
+    let formation = Formation::new(biases, graph, 0.15, &[0.05]).unwrap();
+    let gains = tune_exact(&formation).unwrap().k;
+    (formation, gains, poses)
+}
+
+fn step(formation: &Formation, gains: &[f64], poses: &[[f64; 3]], threads: usize) -> Command {
+    let mut controller = Controller::new(formation, gains, &RobotParams::default()).unwrap();
+    controller.set_threads(threads).unwrap();
+    let mut out = Command::default();
+    controller.compute(poses, 0.0, &mut out).unwrap();
+    out
+}
+
+fn bits(c: &Command) -> (Vec<u64>, Vec<u64>, Vec<u64>, Vec<u64>, Vec<bool>, usize) {
+    let f = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    (f(&c.v), f(&c.w), f(c.u.as_flattened()), f(&c.weights), c.saturated.clone(), c.clamped)
+}
+
+/// Checks `cmd` against `edge::weight` per edge and a serial scatter of its forces.
+fn check_against_references(formation: &Formation, gains: &[f64], poses: &[[f64; 3]], cmd: &Command) {
+    let b = RobotParams::default().b;
+    let z: Vec<[f64; 2]> = poses.iter().map(|p| [p[0] + b * p[2].cos(), p[1] + b * p[2].sin()]).collect();
+    let mut u = vec![[0.0f64; 2]; z.len()];
+    let mut clamped = 0;
+    for (e, &(i, j)) in formation.graph().edges().iter().enumerate() {
+        let (dx, dy) = (z[i][0] - z[j][0], z[i][1] - z[j][1]);
+        let w = weight((dx * dx + dy * dy).sqrt(), gains[e], formation.alpha()[e], formation.delta());
+        assert_eq!(w.value.to_bits(), cmd.weights[e].to_bits(), "edge {e}");
+        clamped += usize::from(w.clamped);
+        let (fx, fy) = (w.value * dx, w.value * dy);
+        u[i][0] -= fx;
+        u[i][1] -= fy;
+        u[j][0] += fx;
+        u[j][1] += fy;
+    }
+    assert_eq!(clamped, cmd.clamped);
+    for (r, (a, b)) in u.iter().zip(&cmd.u).enumerate() {
+        assert_eq!((a[0].to_bits(), a[1].to_bits()), (b[0].to_bits(), b[1].to_bits()), "robot {r}");
+    }
+}
+
+#[test]
+fn complete_1000_is_bit_identical_on_any_thread_count() {
+    let (f, k, poses) = case(1000, Graph::complete(1000).unwrap(), 3);
+    let serial = step(&f, &k, &poses, 1);
+    assert_eq!(serial.clamped, 3);
+    check_against_references(&f, &k, &poses, &serial);
+    for threads in [2, 3, 8] {
+        assert!(bits(&step(&f, &k, &poses, threads)) == bits(&serial), "{threads} threads");
+    }
+}
+
+#[test]
+fn sparse_large_graph_is_bit_identical_on_any_thread_count() {
+    let n = 12_000;
+    let side = (n as f64).sqrt().ceil() as usize;
+    let grid: Vec<Point2<f64>> = (0..n).map(|i| Point2::new(0.5 * (i % side) as f64, 0.5 * (i / side) as f64)).collect();
+    let graph = Graph::minimally_rigid(&grid).unwrap();
+    assert!(graph.m() >= PARALLEL_MIN_EDGES);
+    let (f, k, poses) = case(n, graph, 5);
+    let serial = step(&f, &k, &poses, 1);
+    check_against_references(&f, &k, &poses, &serial);
+    for threads in [2, 5] {
+        assert!(bits(&step(&f, &k, &poses, threads)) == bits(&serial), "{threads} threads");
+    }
+}
+
+#[test]
+fn small_graph_matches_the_references() {
+    let (f, k, poses) = case(30, Graph::complete(30).unwrap(), 2);
+    let cmd = step(&f, &k, &poses, 2);
+    assert_eq!(cmd.clamped, 2);
+    check_against_references(&f, &k, &poses, &cmd);
+}
+
+#[test]
+fn zero_threads_are_rejected() {
+    let (f, k, _) = case(5, Graph::complete(5).unwrap(), 0);
+    let mut controller = Controller::new(&f, &k, &RobotParams::default()).unwrap();
+    assert!(controller.set_threads(0).unwrap_err().to_string().starts_with("threads: must be >= 1"));
+}
+
+#[test]
+fn simulation_threads_are_validated_and_change_nothing() {
+    let p = Preset::by_name("experiment2").unwrap();
+    let f = p.formation();
+    let k = tune_exact(&f).unwrap().k;
+    let start = Initial::Given(p.start.to_vec());
+    let run = |threads| simulate(&f, &k, &start, &RobotParams::default(), &SimOptions { duration: 2.0, threads, ..Default::default() }, &mut || false);
+    let err = run(0).unwrap_err().to_string();
+    assert!(err.starts_with("simulation.threads: must be >= 1"), "{err}");
+    assert_eq!(run(1).unwrap(), run(2).unwrap());
+}
