@@ -77,10 +77,20 @@ fn complete_1000_is_bit_identical_on_any_thread_count() {
 
 #[test]
 fn sparse_large_graph_is_bit_identical_on_any_thread_count() {
-    let n = 12_000;
+    // A triangulated grid (right, down and diagonal neighbours): about 3N edges.
+    let n = 7_000;
     let side = (n as f64).sqrt().ceil() as usize;
-    let grid: Vec<Point2<f64>> = (0..n).map(|i| Point2::new(0.5 * (i % side) as f64, 0.5 * (i / side) as f64)).collect();
-    let graph = Graph::minimally_rigid(&grid).unwrap();
+    let mut edges = vec![];
+    for i in 0..n {
+        let (c, r) = (i % side, i / side);
+        for (dc, dr) in [(1, 0), (0, 1), (1, 1)] {
+            let j = (r + dr) * side + c + dc;
+            if c + dc < side && j < n {
+                edges.push((i, j));
+            }
+        }
+    }
+    let graph = Graph::new(n, edges).unwrap();
     assert!(graph.m() >= PARALLEL_MIN_EDGES);
     let (f, k, poses) = case(n, graph, 5);
     let serial = step(&f, &k, &poses, 1);
