@@ -323,14 +323,11 @@ fn robot_pass(offsets: &[usize], incidence: &[u32], forces: &[[f64; 2]], u: &mut
     for (u_r, bounds) in u.iter_mut().zip(offsets.windows(2)) {
         let mut acc = [0.0f64; 2];
         for &entry in &incidence[bounds[0]..bounds[1]] {
+            // `acc - f` is `acc + (-f)` bit for bit: flip f's sign bits, branch-free.
+            let sign = u64::from(entry & FIRST_END) << 63;
             let f = forces[(entry >> 1) as usize];
-            if entry & FIRST_END == FIRST_END {
-                acc[0] -= f[0];
-                acc[1] -= f[1];
-            } else {
-                acc[0] += f[0];
-                acc[1] += f[1];
-            }
+            acc[0] += f64::from_bits(f[0].to_bits() ^ sign);
+            acc[1] += f64::from_bits(f[1].to_bits() ^ sign);
         }
         *u_r = acc;
     }
