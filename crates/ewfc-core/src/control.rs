@@ -14,11 +14,22 @@
 //! it does not depend on how the passes are split: with [`Controller::set_threads`] the
 //! edge pass is cut into edge ranges and the robot pass into robot ranges, on scoped std
 //! threads, and the result is bit for bit the same for any thread count.
+//!
+//! **Robots that share no edge.** The barrier of eq. (12) lives on the edges, so on a
+//! graph that is not complete two robots without an edge between them could drive into
+//! each other (a study of minimally rigid graphs found such collisions in most runs).
+//! Every such pair closer than [`NON_NEIGHBOUR_REACH`] `δ` therefore gets the repulsive
+//! part of the same law, `w = α min(0, 1 - (1/k_a) csch²((d - δ)/k_a))`, with `k_a` the
+//! gain whose equilibrium distance (eq. 16) is that reach, so the term fades to zero
+//! continuously there and never attracts. It is symmetric (the centroid of the points B
+//! still stays put), found in O(N) by a hashed cell grid, and absent on complete graphs,
+//! where every pair is an edge: the paper's law is unchanged there.
 
-use crate::edge::weight_inv_k;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use crate::edge::{gain_for_distance, weight_inv_k};
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::formation::Formation;
+use crate::pairs::PairGrid;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::reference::ReferencePath;
 use crate::robot::{heading, point_b, RobotParams};
 
@@ -35,7 +46,8 @@ pub struct Command {
     pub u: Vec<[f64; 2]>,
     /// Edge weights `w_ij` of eq. (12), one per edge in graph order.
     pub weights: Vec<f64>,
-    /// How many of `weights` hit the repulsion cap ([`crate::edge::REPULSION_CAP`]).
+    /// How many weights hit the repulsion cap ([`crate::edge::REPULSION_CAP`]): of the
+    /// edges and of the repulsion between robots without an edge.
     pub clamped: usize,
 }
 
@@ -62,6 +74,67 @@ struct EdgeTerm {
     /// `1/k_ij`, so that the weight of eq. (12) takes one division.
     inv_k: f64,
     alpha: f64,
+}
+
+/// Robots without an edge between them repel once closer than this many times `δ`.
+pub const NON_NEIGHBOUR_REACH: f64 = 2.0;
+
+/// Repulsion between robots that share no edge (see the module docs).
+#[derive(Debug, Clone)]
+struct Avoidance {
+    /// Distance below which the repulsion acts, `NON_NEIGHBOUR_REACH δ`.
+    reach: f64,
+    /// `1/k_a`, with `d(k_a) = reach`.
+    inv_k: f64,
+    /// Mean `α` of the formation's edges.
+    alpha: f64,
+    /// Per robot, its neighbours in increasing order, at the incidence offsets.
+    neighbours: Vec<u32>,
+    grid: PairGrid,
+}
+
+impl Avoidance {
+    fn new(formation: &Formation, offsets: &[usize]) -> Result<Option<Self>> {
+        let graph = formation.graph();
+        let n = graph.n();
+        if graph.m() == n * (n - 1) / 2 {
+            return Ok(None);
+        }
+        let delta = formation.delta();
+        let reach = NON_NEIGHBOUR_REACH * delta;
+        let mut neighbours = vec![0u32; offsets[n]];
+        let mut fill = offsets[..n].to_vec();
+        for &(i, j) in graph.edges() {
+            for (a, b) in [(i, j), (j, i)] {
+                neighbours[fill[a]] = b as u32;
+                fill[a] += 1;
+            }
+        }
+        for r in 0..n {
+            neighbours[offsets[r]..offsets[r + 1]].sort_unstable();
+        }
+        let alpha = formation.alpha().iter().sum::<f64>() / graph.m() as f64;
+        Ok(Some(Avoidance { reach, inv_k: 1.0 / gain_for_distance(reach, delta)?, alpha, neighbours, grid: PairGrid::new(n) }))
+    }
+
+    /// Adds the repulsion of every close pair without an edge to `u`; returns how many
+    /// of their weights hit the repulsion cap.
+    fn apply(&mut self, offsets: &[usize], z: &[[f64; 2]], delta: f64, u: &mut [[f64; 2]]) -> usize {
+        let Avoidance { reach, inv_k, alpha, neighbours, grid } = self;
+        let mut clamped = 0;
+        grid.each_pair_below(z, *reach, |d, i, j| {
+            if neighbours[offsets[i]..offsets[i + 1]].binary_search(&(j as u32)).is_ok() {
+                return;
+            }
+            let w = weight_inv_k(d, *inv_k, *alpha, delta);
+            clamped += usize::from(w.clamped);
+            let w = w.value.min(0.0);
+            let f = [w * (z[i][0] - z[j][0]), w * (z[i][1] - z[j][1])];
+            u[i] = [u[i][0] - f[0], u[i][1] - f[1]];
+            u[j] = [u[j][0] + f[0], u[j][1] + f[1]];
+        });
+        clamped
+    }
 }
 
 /// Flag of an [`Controller::incidence`] entry whose robot is the edge's first end `i`.
@@ -91,6 +164,8 @@ pub struct Controller {
     z: Vec<[f64; 2]>,
     /// Optional centroid reference (see [`crate::reference`]).
     reference: Option<ReferencePath>,
+    /// Repulsion between robots without an edge; `None` on complete graphs.
+    avoidance: Option<Avoidance>,
 }
 
 impl Controller {
@@ -133,7 +208,9 @@ impl Controller {
                 fill[r as usize] += 1;
             }
         }
+        let avoidance = Avoidance::new(formation, &offsets)?;
         Ok(Controller {
+            avoidance,
             forces: vec![[0.0; 2]; edges.len()],
             edges,
             offsets,
@@ -263,6 +340,9 @@ impl Controller {
             clamped.into_inner()
         };
         out.clamped = clamped;
+        if let Some(avoidance) = &mut self.avoidance {
+            out.clamped += avoidance.apply(&self.offsets, &self.z, self.delta, &mut out.u);
+        }
         if let Some(reference) = &self.reference {
             let (r, r_dot) = reference.at(t);
             let c = centroid(&self.z);
@@ -362,6 +442,43 @@ mod tests {
     fn triangle() -> Formation {
         let h = vec![Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(1.0, 2.0)];
         Formation::new(h, Graph::complete(3).unwrap(), 0.15, &[0.05]).unwrap()
+    }
+
+    #[test]
+    fn robots_without_an_edge_repel_only_within_reach() {
+        // A path 0-1-2-3 bent so that robots 0 and 3 (no edge) can come close.
+        let h = vec![Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(1.0, 1.0), Point2::new(0.0, 1.0)];
+        let f = Formation::new(h, Graph::path(4).unwrap(), 0.15, &[0.05]).unwrap();
+        let k = tune_exact(&f).unwrap().k;
+        let params = RobotParams { saturation: Saturation::Off, ..RobotParams::default() };
+        let u_with = |gap: f64| {
+            // Axles placed so that the points B (b ahead, heading 0) sit where wanted.
+            let z = [[0.0, 0.0], [1.0, 0.0], [1.0, gap + 0.2], [0.0, gap]];
+            let poses: Vec<[f64; 3]> = z.iter().map(|p| [p[0] - 0.08, p[1], 0.0]).collect();
+            control(&poses, &f, &k, &params).unwrap().u
+        };
+        let edges_only = |gap: f64| {
+            // The same edge terms, summed by hand from the public weight.
+            let z = [[0.0, 0.0], [1.0, 0.0], [1.0, gap + 0.2], [0.0, gap]];
+            let mut u = [[0.0; 2]; 4];
+            for (e, &(i, j)) in f.graph().edges().iter().enumerate() {
+                let d = [z[i][0] - z[j][0], z[i][1] - z[j][1]];
+                let w = crate::edge::weight(d[0].hypot(d[1]), k[e], 0.05, 0.15).value;
+                u[i] = [u[i][0] - w * d[0], u[i][1] - w * d[1]];
+                u[j] = [u[j][0] + w * d[0], u[j][1] + w * d[1]];
+            }
+            u
+        };
+        // Beyond the reach 2 delta = 0.3 m: only the edges act.
+        for (a, b) in u_with(0.31).iter().zip(edges_only(0.31)) {
+            assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12);
+        }
+        // Within it, robots 0 and 3 are pushed apart along their line (here y), equally.
+        let (near, alone) = (u_with(0.2), edges_only(0.2));
+        let push0 = near[0][1] - alone[0][1];
+        let push3 = near[3][1] - alone[3][1];
+        assert!(push0 < 0.0 && push3 > 0.0 && (push0 + push3).abs() < 1e-12, "{push0} {push3}");
+        assert!((near[1][1] - alone[1][1]).abs() < 1e-12 && (near[2][1] - alone[2][1]).abs() < 1e-12);
     }
 
     #[test]

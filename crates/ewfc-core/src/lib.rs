@@ -11,6 +11,7 @@ pub mod edge;
 pub mod error;
 pub mod formation;
 pub mod graph;
+pub(crate) mod pairs;
 pub mod presets;
 pub mod reference;
 pub mod rng;

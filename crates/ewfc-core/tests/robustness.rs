@@ -101,3 +101,25 @@ fn assignment_lifts_experiment2_to_near_certain_success() {
     assert!(report.success_rate >= 0.98, "{}", report.success_rate);
     assert!(report.min_distance > case.formation.delta());
 }
+
+#[test]
+fn sparse_rigid_graphs_keep_every_pair_out_of_the_barrier() {
+    // On a minimally rigid graph most pairs share no edge: without the non-neighbour
+    // repulsion of the control law, most of these runs drove two robots together.
+    let preset = Preset::by_name("experiment2").unwrap().formation();
+    let graph = ewfc_core::Graph::minimally_rigid(preset.biases()).unwrap();
+    let formation = ewfc_core::Formation::new(preset.biases().to_vec(), graph, 0.15, &[0.05]).unwrap();
+    let case = SimCase { gains: tune_exact(&formation).unwrap().k, formation };
+    for assign in [None, Some(ewfc_core::AssignOptions::default())] {
+        let mut study = options(200, 0);
+        study.sim.assign = assign.clone();
+        let report = robustness(&case, &study, &mut |_, _| {}, &mut || false).unwrap();
+        println!(
+            "experiment2 on a minimally rigid graph, assignment {}: success {:.1} %, min distance {:.3}",
+            assign.is_some(),
+            100.0 * report.success_rate,
+            report.min_distance
+        );
+        assert!(report.min_distance > 0.15, "a pair reached the barrier: {}", report.min_distance);
+    }
+}

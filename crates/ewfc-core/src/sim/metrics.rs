@@ -4,7 +4,7 @@
 //! The control law of eq. (11) only fixes distances, so a formation may end translated,
 //! rotated or mirrored; both shape errors are invariant to all three.
 
-use super::closest::ClosestPair;
+use crate::pairs::PairGrid;
 use crate::control::centroid;
 use crate::error::{Error, Result};
 use crate::formation::Formation;
@@ -115,7 +115,7 @@ pub struct Metrics {
 
 /// Formations up to this size measure the per-step shape error and closest approach
 /// over all N(N-1)/2 pairs; larger ones measure the shape error on the graph's edges and
-/// find the closest approach with [`ClosestPair`], so a step costs O(N + M) and memory
+/// find the closest approach with [`PairGrid`], so a step costs O(N + M) and memory
 /// stays linear in N. Final errors are always over all pairs.
 pub const ALL_PAIRS_UP_TO: usize = 64;
 
@@ -133,7 +133,7 @@ enum Watched {
 pub(crate) struct Monitor {
     n: usize,
     watched: Watched,
-    closest: ClosestPair,
+    closest: PairGrid,
     settle_tol: f64,
     settled_since: Option<f64>,
     min_distance: f64,
@@ -172,7 +172,7 @@ impl Monitor {
         };
         Monitor {
             n,
-            closest: ClosestPair::new(if n <= ALL_PAIRS_UP_TO { 0 } else { n }),
+            closest: PairGrid::new(if n <= ALL_PAIRS_UP_TO { 0 } else { n }),
             watched,
             settle_tol,
             settled_since: None,

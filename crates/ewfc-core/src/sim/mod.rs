@@ -6,7 +6,6 @@
 //! Every step is observed for the metrics; every `record_every`-th is stored in the
 //! [`Trajectory`]. The loop allocates nothing.
 
-mod closest;
 pub mod initial;
 pub mod integrate;
 pub mod metrics;

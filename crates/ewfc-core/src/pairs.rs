@@ -1,5 +1,6 @@
-//! The closest pair of points among those closer than a bound, in O(N) expected time,
-//! for the minimum-distance metric of large formations.
+//! Pairs of points closer than a bound, in O(N) expected time: the closest approach of
+//! large formations (metrics) and the robots near each other that share no edge
+//! (collision avoidance in the control law).
 //!
 //! Points are hashed into square cells of side `s` (the bound); two points closer than
 //! `s` lie in the same or in adjacent cells, so comparing each point with the points of
@@ -9,7 +10,7 @@
 
 /// Reusable buffers of the search.
 #[derive(Debug, Clone)]
-pub(crate) struct ClosestPair {
+pub(crate) struct PairGrid {
     /// Bucket of each point.
     bucket: Vec<u32>,
     /// Start of each bucket's run in `order` (one extra entry at the end).
@@ -28,10 +29,10 @@ fn cell_of(x: f64, s: f64) -> i64 {
     (x / s).floor().clamp(-1e15, 1e15) as i64
 }
 
-impl ClosestPair {
+impl PairGrid {
     pub(crate) fn new(n: usize) -> Self {
         let buckets = (2 * n).next_power_of_two().max(2);
-        ClosestPair {
+        PairGrid {
             bucket: vec![0; n],
             start: vec![0; buckets + 1],
             order: vec![0; n],
@@ -50,7 +51,7 @@ impl ClosestPair {
     fn index(&mut self, z: &[[f64; 2]], s: f64) {
         let n = z.len();
         if n > self.order.len() {
-            *self = ClosestPair::new(n);
+            *self = PairGrid::new(n);
         }
         self.start.fill(0);
         for (i, p) in z.iter().enumerate() {
@@ -72,26 +73,32 @@ impl ClosestPair {
         }
     }
 
-    /// Calls `visit(d, i, j)` for every pair `i < j` of `z` closer than `s` (`s > 0`),
-    /// in increasing `i`; a pair may be visited more than once when hashed cells share
-    /// a bucket.
-    fn each_pair_below(&mut self, z: &[[f64; 2]], s: f64, mut visit: impl FnMut(f64, usize, usize)) {
+    /// Calls `visit(d, i, j)` once for every pair `i < j` of `z` closer than `s`
+    /// (`s > 0`), in an order fixed by the points alone (increasing `i`, then by bucket).
+    pub(crate) fn each_pair_below(&mut self, z: &[[f64; 2]], s: f64, mut visit: impl FnMut(f64, usize, usize)) {
         self.index(z, s);
         for i in 0..z.len() {
             let (cx, cy) = self.cell[i];
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    let b = self.hash((cx + dx, cy + dy));
-                    for &j in &self.order[self.start[b] as usize..self.start[b + 1] as usize] {
-                        let j = j as usize;
-                        if j <= i {
-                            continue;
-                        }
-                        let (ex, ey) = (z[i][0] - z[j][0], z[i][1] - z[j][1]);
-                        let d = (ex * ex + ey * ey).sqrt();
-                        if d < s {
-                            visit(d, i, j);
-                        }
+            // The 3 x 3 block's buckets, each once: cells sharing a bucket would
+            // otherwise list its points twice.
+            let mut buckets = [0usize; 9];
+            for (slot, (dx, dy)) in buckets.iter_mut().zip((-1..=1).flat_map(|dx| (-1..=1).map(move |dy| (dx, dy)))) {
+                *slot = self.hash((cx + dx, cy + dy));
+            }
+            buckets.sort_unstable();
+            for (k, &b) in buckets.iter().enumerate() {
+                if k > 0 && buckets[k - 1] == b {
+                    continue;
+                }
+                for &j in &self.order[self.start[b] as usize..self.start[b + 1] as usize] {
+                    let j = j as usize;
+                    if j <= i {
+                        continue;
+                    }
+                    let (ex, ey) = (z[i][0] - z[j][0], z[i][1] - z[j][1]);
+                    let d = (ex * ex + ey * ey).sqrt();
+                    if d < s {
+                        visit(d, i, j);
                     }
                 }
             }
@@ -133,7 +140,7 @@ mod tests {
     #[test]
     fn finds_the_brute_force_closest_pair() {
         let mut rng = Rng::new(5);
-        let mut search = ClosestPair::new(300);
+        let mut search = PairGrid::new(300);
         for trial in 0..50 {
             let n = 2 + trial * 6;
             let spread = [1.0, 10.0, 1000.0][trial % 3];
@@ -149,6 +156,21 @@ mod tests {
             assert_eq!(found.0, d, "n={n}");
             assert_eq!((found.1, found.2), (i, j));
             assert!(search.below(&z[..n], d).is_none(), "nothing is strictly closer than the closest pair");
+            // every pair below a bound, each exactly once
+            let bound = 4.0 * d;
+            let mut seen = Vec::new();
+            search.each_pair_below(&z[..n], bound, |_, i, j| seen.push((i, j)));
+            seen.sort_unstable();
+            let mut want = Vec::new();
+            for i in 0..n {
+                for j in i + 1..n {
+                    let (ex, ey) = (z[i][0] - z[j][0], z[i][1] - z[j][1]);
+                    if (ex * ex + ey * ey).sqrt() < bound {
+                        want.push((i, j));
+                    }
+                }
+            }
+            assert_eq!(seen, want, "n={n}");
         }
     }
 }
