@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import ewfc
+from test_config import BAD_FILES, _matches
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -145,3 +146,18 @@ def test_mmde_far_from_the_optimum_suggests_exact(tmp_path: Path) -> None:
     assert out.returncode == 0 and "--method exact solves this formation" in out.stderr
     fine = run("tune", "--preset", "experiment2", "--method", "mmde", "--seed", "1")
     assert fine.returncode == 0 and "warning" not in fine.stderr
+
+
+@pytest.mark.parametrize(("name", "text", "expected"), BAD_FILES, ids=[case[0] for case in BAD_FILES])
+def test_every_bad_experiment_file_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                          name: str, text: str, expected: str) -> None:
+    """The 70 bad files of the config tests, through the command line: `ewfc simulate`
+    exits with status 2 and prints the file, the path and the reason, no traceback."""
+    from ewfc.cli import main
+
+    path = tmp_path / "bad.yaml"
+    path.write_text(text + "\n")
+    assert main(["simulate", str(path), "--duration", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"ewfc: error: {path}: ") and "Traceback" not in err
+    assert any(_matches(line.split(f"{path}: ", 1)[-1], expected) for line in err.splitlines()), err

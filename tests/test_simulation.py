@@ -134,3 +134,15 @@ def test_bad_starts_and_gains() -> None:
         ewfc.simulate(f, -g.k, p.start)
     with pytest.raises(ewfc.InputError, match=r"robots\.initial\.min_spacing"):
         ewfc.simulate(f, g, {"min_spacing": 10.0})
+
+
+def test_step_threads_give_the_same_bits_on_a_large_formation() -> None:
+    h = np.stack(np.meshgrid(np.arange(20.0), np.arange(15.0)), -1).reshape(-1, 2)  # 300 robots
+    f = ewfc.Formation(h, "complete", 0.15)  # 44,850 edges: above the threaded-step threshold
+    g = ewfc.tune(f)
+    start = np.c_[1.05 * h, np.zeros(len(h))]
+    one = ewfc.simulate(f, g, start, duration=0.05, step_threads=1)
+    two = ewfc.simulate(f, g, start, duration=0.05, step_threads=2)
+    assert one.poses.tobytes() == two.poses.tobytes() and one.metrics.as_dict() == two.metrics.as_dict()
+    with pytest.raises(ewfc.InputError, match=r"simulation\.threads: must be >= 1"):
+        ewfc.simulate(f, g, start, duration=0.05, step_threads=0)

@@ -31,7 +31,7 @@ SIM_DEFAULTS: dict[str, Any] = {
     "early_stop_after": None,
     "reference": None,
     "assign": False,
-    "threads": 1,
+    "step_threads": 1,
 }
 
 #: The default random layout: the reading notes' 4 m x 4 m box, points B 0.5 m apart.
@@ -65,9 +65,9 @@ def simulate(
     :data:`ewfc.assignment.ASSIGN_DEFAULTS` options without ``b``) first assigns the
     robots to the formation's slots from their starting points B; the result's
     ``assignment`` says which robot took which slot, and its metrics are measured against
-    the relabelled formation. ``threads`` lets each control step of a large formation
-    (at least 20,000 edges) use that many threads, with bit-identical results; batches
-    already use every core and keep 1.
+    the relabelled formation. ``step_threads`` lets each control step of a large
+    formation (at least 20,000 edges) use that many threads, with bit-identical results;
+    batches already use every core and keep 1.
     Starts with two points B within delta raise :class:`ewfc.InputError`; a state that
     leaves the finite numbers raises :class:`ewfc.NumericalError` with the time.
     """

@@ -332,7 +332,7 @@ pub fn settings(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult
             "duration" => sim.duration = value.extract().map_err(bad)?,
             "integrator" => integrator = value.extract().map_err(bad)?,
             "record_every" => sim.record_every = value.extract().map_err(bad)?,
-            "threads" => sim.threads = value.extract().map_err(bad)?,
+            "step_threads" => sim.threads = value.extract().map_err(bad)?,
             "settle_tol" => sim.settle_tol = value.extract().map_err(bad)?,
             "early_stop_after" => sim.early_stop_after = value.extract().map_err(bad)?,
             "assign" => sim.assign = assign_options(py, &value)?,
