@@ -123,6 +123,16 @@ where
     Ok(slots.into_iter().map(|s| s.unwrap_or_else(|| Err(Error::numerical("batch", "task never ran")))).collect())
 }
 
+/// A task's error as a study records it: numerical trouble, or a start that cannot be
+/// placed or sits inside the barrier, is a failed run with this message; any other error
+/// (an interrupt) ends the batch and is returned as it is.
+pub fn recorded_failure(err: Error) -> Result<String> {
+    match err {
+        err @ (Error::Numerical { .. } | Error::InvalidInput { .. }) => Ok(err.to_string()),
+        other => Err(other),
+    }
+}
+
 /// Tunes every formation; MMDE task `i` runs with seed `task_seed(mmde.seed, i)`, which
 /// its result reports.
 pub fn tune_many(

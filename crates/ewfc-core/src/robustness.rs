@@ -4,7 +4,7 @@
 //! failures (so any failure can be replayed alone with [`RandomStart`] and that seed).
 
 use crate::batch::{self, simulate_many, BatchOptions, SimCase, SimTask};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::rng::task_seed;
 use crate::robot::RobotParams;
 use crate::sim::{Initial, Metrics, RandomStart, SimOptions};
@@ -105,15 +105,14 @@ fn outcome(seed: u64, result: batch::TaskResult<Metrics>) -> Result<RunOutcome> 
             final_procrustes_rms: m.final_procrustes_rms,
             error: None,
         }),
-        Err(err @ (Error::Numerical { .. } | Error::InvalidInput { .. })) => Ok(RunOutcome {
+        Err(err) => Ok(RunOutcome {
             seed,
             success: false,
             settling_time: None,
             min_distance: f64::NAN,
             final_procrustes_rms: f64::NAN,
-            error: Some(err.to_string()),
+            error: Some(batch::recorded_failure(err)?),
         }),
-        Err(other) => Err(other),
     }
 }
 

@@ -30,7 +30,7 @@ fn task_error(py: Python<'_>, index: usize, err: Error) -> PyErr {
     }
 }
 
-fn batch_options(py: Python<'_>, threads: usize, chunk: usize) -> PyResult<BatchOptions> {
+pub fn batch_options(py: Python<'_>, threads: usize, chunk: usize) -> PyResult<BatchOptions> {
     let options = BatchOptions { threads, chunk };
     options.validate().map_err(|e| to_py(py, e))?;
     Ok(options)

@@ -7,10 +7,11 @@ use crate::errors::{input, to_py};
 use crate::formation::PyFormation;
 use crate::guard::detached_with_progress;
 use crate::simulation::settings;
-use ewfc_core::batch::{simulate_many, BatchOptions, SimCase, SimTask};
+use crate::batch::batch_options;
+use ewfc_core::batch::{recorded_failure, simulate_many, SimCase, SimTask};
 use ewfc_core::robustness::{summarise, RunOutcome};
 use ewfc_core::rng;
-use ewfc_core::{Error, Initial, Metrics, RandomStart};
+use ewfc_core::{Initial, Metrics, RandomStart};
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -173,8 +174,7 @@ fn simulate_table<'py>(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (robot, sim) = settings(py, options)?;
-    let batch = BatchOptions { threads, chunk };
-    batch.validate().map_err(|e| to_py(py, e))?;
+    let batch = batch_options(py, threads, chunk)?;
     let study = RandomStart { seed, lo: [lo.0, lo.1], hi: [hi.0, hi.1], min_spacing, ..RandomStart::default() };
     let (seeds, initial) = starts(py, poses, study, first, runs)?;
     let tasks: Vec<SimTask> = initial.into_iter().map(|initial| SimTask { case: 0, initial }).collect();
@@ -186,11 +186,10 @@ fn simulate_table<'py>(
     for (row, result) in results.into_iter().enumerate() {
         match result {
             Ok(m) => columns.push(&m),
-            Err(err @ (Error::InvalidInput { .. } | Error::Numerical { .. })) => {
-                columns.errors.push((row, err.to_string()));
+            Err(err) => {
+                columns.errors.push((row, recorded_failure(err).map_err(|e| to_py(py, e))?));
                 columns.push_failed(n);
             }
-            Err(other) => return Err(to_py(py, other)),
         }
     }
     columns.into_dict(py, seeds, n)

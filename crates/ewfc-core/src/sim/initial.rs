@@ -3,6 +3,7 @@
 //! of eq. (12), where the edge law is not defined.
 
 use crate::error::{require_finite, require_positive, Error, Result};
+use crate::pairs::PairGrid;
 use crate::rng::Rng;
 use crate::robot::{heading, point_b};
 use std::f64::consts::PI;
@@ -117,16 +118,10 @@ impl Initial {
 /// eq. 12), naming the closest such pair and its distance.
 pub fn check_barrier(poses: &[[f64; 3]], b: f64, delta: f64) -> Result<()> {
     let zs: Vec<[f64; 2]> = poses.iter().map(|&p| point_b(p, heading(p), b)).collect();
-    let mut closest: Option<(f64, usize, usize)> = None;
-    for i in 0..zs.len() {
-        for j in i + 1..zs.len() {
-            let d = (zs[i][0] - zs[j][0]).hypot(zs[i][1] - zs[j][1]);
-            if d <= delta && closest.is_none_or(|c| d < c.0) {
-                closest = Some((d, i, j));
-            }
-        }
-    }
-    match closest {
+    // Pairs at distance <= delta are those below the next float up (delta > 0 is
+    // finite here); the cell grid finds the closest in O(N) rather than O(N²).
+    let just_above = f64::from_bits(delta.to_bits() + 1);
+    match PairGrid::new(zs.len()).below(&zs, just_above) {
         None => Ok(()),
         Some((d, i, j)) => Err(Error::invalid(
             "robots.initial",
@@ -174,5 +169,18 @@ mod tests {
         assert!(msg.starts_with("robots.initial: points B of robots 1 and 2 start 0.0000 m apart"), "{msg}");
         assert!(check_barrier(&poses, 0.08, 0.1).is_err());
         assert!(check_barrier(&poses[..2], 0.08, 0.1).is_ok());
+    }
+
+    #[test]
+    fn barrier_includes_delta_itself_and_names_the_closest_pair() {
+        // b = 0: the points B are the axles. Robots 0 and 1 exactly delta apart are
+        // inside (<=); a hair further they are not. Of several pairs inside, the closest.
+        let delta = 0.15;
+        assert!(check_barrier(&[[0.0, 0.0, 0.0], [delta, 0.0, 0.0]], 0.0, delta).is_err());
+        let apart = f64::from_bits(delta.to_bits() + 1);
+        assert!(check_barrier(&[[0.0, 0.0, 0.0], [apart, 0.0, 0.0]], 0.0, delta).is_ok());
+        let crowd = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [5.0, 5.0, 0.0], [5.05, 5.0, 0.0], [9.0, 0.0, 0.0]];
+        let msg = check_barrier(&crowd, 0.0, delta).unwrap_err().to_string();
+        assert!(msg.contains("robots 2 and 3 start 0.0500 m apart"), "{msg}");
     }
 }
