@@ -1,8 +1,9 @@
-//! The two-pass control step: the same bits for every thread count, the weights of
-//! `edge::weight` edge by edge, the sums of a serial scatter over the edges, and the
-//! clamped weights counted.
+//! The control step's edge sum: the same bits for every thread count, the weights of
+//! `edge::weight` edge by edge, sums that are a serial scatter over each chunk of edges
+//! added chunk by chunk (`control::chunk_count`), and the clamped weights counted.
 
 use ewfc_core::rng::Rng;
+use ewfc_core::control::chunk_count;
 use ewfc_core::*;
 use nalgebra::Point2;
 use std::f64::consts::PI;
@@ -41,32 +42,52 @@ fn bits(c: &Command) -> (Vec<u64>, Vec<u64>, Vec<u64>, Vec<u64>, Vec<bool>, usiz
     (f(&c.v), f(&c.w), f(c.u.as_flattened()), f(&c.weights), c.saturated.clone(), c.clamped)
 }
 
-/// Checks `cmd` against `edge::weight` per edge and a serial scatter of its forces.
+/// Checks `cmd` against `edge::weight` per edge and against the documented order of
+/// the sums: a serial scatter of the terms within each of `chunk_count` runs of edges,
+/// then the runs' sums added in run order. Also checks that this order stays within
+/// rounding of one plain serial scatter over all edges.
 fn check_against_references(formation: &Formation, gains: &[f64], poses: &[[f64; 3]], cmd: &Command) {
     let b = RobotParams::default().b;
     let z: Vec<[f64; 2]> = poses.iter().map(|p| [p[0] + b * p[2].cos(), p[1] + b * p[2].sin()]).collect();
-    let mut u = vec![[0.0f64; 2]; z.len()];
+    let (n, edges) = (z.len(), formation.graph().edges());
+    let per_chunk = edges.len().div_ceil(chunk_count(n, edges.len()));
+    let mut u = vec![[0.0f64; 2]; n];
+    let mut plain = vec![[0.0f64; 2]; n];
     let mut clamped = 0;
-    for (e, &(i, j)) in formation.graph().edges().iter().enumerate() {
-        let (dx, dy) = (z[i][0] - z[j][0], z[i][1] - z[j][1]);
-        let w = weight((dx * dx + dy * dy).sqrt(), gains[e], formation.alpha()[e], formation.delta());
-        assert_eq!(w.value.to_bits(), cmd.weights[e].to_bits(), "edge {e}");
-        clamped += usize::from(w.clamped);
-        let (fx, fy) = (w.value * dx, w.value * dy);
-        u[i][0] -= fx;
-        u[i][1] -= fy;
-        u[j][0] += fx;
-        u[j][1] += fy;
+    for (c, chunk) in edges.chunks(per_chunk).enumerate() {
+        let mut part = vec![[0.0f64; 2]; n];
+        for (o, &(i, j)) in chunk.iter().enumerate() {
+            let e = c * per_chunk + o;
+            let (dx, dy) = (z[i][0] - z[j][0], z[i][1] - z[j][1]);
+            let w = weight((dx * dx + dy * dy).sqrt(), gains[e], formation.alpha()[e], formation.delta());
+            assert_eq!(w.value.to_bits(), cmd.weights[e].to_bits(), "edge {e}");
+            clamped += usize::from(w.clamped);
+            let f = [w.value * dx, w.value * dy];
+            for sums in [&mut part, &mut plain] {
+                for a in 0..2 {
+                    sums[i][a] -= f[a];
+                    sums[j][a] += f[a];
+                }
+            }
+        }
+        for (acc, p) in u.iter_mut().zip(&part) {
+            *acc = if c == 0 { *p } else { [acc[0] + p[0], acc[1] + p[1]] };
+        }
     }
     assert_eq!(clamped, cmd.clamped);
+    let scale = plain.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
     for (r, (a, b)) in u.iter().zip(&cmd.u).enumerate() {
         assert_eq!((a[0].to_bits(), a[1].to_bits()), (b[0].to_bits(), b[1].to_bits()), "robot {r}");
+        for (x, y) in b.iter().zip(plain[r]) {
+            assert!((x - y).abs() <= 1e-12 * scale, "robot {r}: {x} vs serial {y}");
+        }
     }
 }
 
 #[test]
 fn complete_1000_is_bit_identical_on_any_thread_count() {
     let (f, k, poses) = case(1000, Graph::complete(1000).unwrap(), 3);
+    assert!(chunk_count(1000, f.graph().m()) > 8, "the test needs more chunks than threads");
     let serial = step(&f, &k, &poses, 1);
     assert_eq!(serial.clamped, 3);
     check_against_references(&f, &k, &poses, &serial);
@@ -78,7 +99,7 @@ fn complete_1000_is_bit_identical_on_any_thread_count() {
 #[test]
 fn sparse_large_graph_is_bit_identical_on_any_thread_count() {
     // A triangulated grid (right, down and diagonal neighbours): about 3N edges.
-    let n = 7_000;
+    let n = 12_000;
     let side = (n as f64).sqrt().ceil() as usize;
     let mut edges = vec![];
     for i in 0..n {
@@ -91,7 +112,7 @@ fn sparse_large_graph_is_bit_identical_on_any_thread_count() {
         }
     }
     let graph = Graph::new(n, edges).unwrap();
-    assert!(graph.m() >= PARALLEL_MIN_EDGES);
+    assert!(graph.m() >= PARALLEL_MIN_EDGES && chunk_count(n, graph.m()) >= 2);
     let (f, k, poses) = case(n, graph, 5);
     let serial = step(&f, &k, &poses, 1);
     check_against_references(&f, &k, &poses, &serial);

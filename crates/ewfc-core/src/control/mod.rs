@@ -7,31 +7,24 @@
 //! call the same code. [`Controller`] is the reusable, allocation-free form used in the
 //! simulator's loop; `control` is a thin wrapper around it.
 //!
-//! The step runs in two passes: the edge pass computes each edge's weight and
-//! `f_e = w_e (z_i - z_j)` into a buffer, the robot pass sums for each robot `r` the
-//! `∓f_e` of its incident edges in edge order (`-` when `r` is the edge's first end).
-//! That is the order of a serial scatter `u_i -= f_e, u_j += f_e` over the edges, and
-//! it does not depend on how the passes are split: with [`Controller::set_threads`] the
-//! edge pass is cut into edge ranges and the robot pass into robot ranges, on scoped std
-//! threads, and the result is bit for bit the same for any thread count.
+//! The edge sum itself is in [`edge_sum`]: its order of summation is fixed by the
+//! graph, so with [`Controller::set_threads`] the commands are bit for bit the same for
+//! any thread count.
 //!
-//! **Robots that share no edge.** The barrier of eq. (12) lives on the edges, so on a
-//! graph that is not complete two robots without an edge between them could drive into
-//! each other (a study of minimally rigid graphs found such collisions in most runs).
-//! Every such pair closer than [`NON_NEIGHBOUR_REACH`] `δ` therefore gets the repulsive
-//! part of the same law, `w = α min(0, 1 - (1/k_a) csch²((d - δ)/k_a))`, with `k_a` the
-//! gain whose equilibrium distance (eq. 16) is that reach, so the term fades to zero
-//! continuously there and never attracts. It is symmetric (the centroid of the points B
-//! still stays put), found in O(N) by a hashed cell grid, and absent on complete graphs,
-//! where every pair is an edge: the paper's law is unchanged there.
+//! On graphs that are not complete, robots that share no edge also repel at close range
+//! ([`avoidance`]); on complete graphs the law is exactly the paper's.
 
-use crate::edge::{gain_for_distance, weight_inv_k};
+mod avoidance;
+mod edge_sum;
+
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::formation::Formation;
-use crate::pairs::PairGrid;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::reference::ReferencePath;
+use avoidance::Avoidance;
+pub use avoidance::NON_NEIGHBOUR_REACH;
 use crate::robot::{heading, point_b, RobotParams};
+use edge_sum::EdgeSum;
+pub use edge_sum::{chunk_count, CHUNK_EDGES, PARALLEL_MIN_EDGES};
 
 /// Commands for all robots at one instant, with what a user needs to trust them.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -62,98 +55,15 @@ impl Command {
     }
 }
 
-/// Edges from which a controller set to several threads splits its step over them;
-/// below, spawning would cost more than it saves and the step stays on the caller's thread.
-pub const PARALLEL_MIN_EDGES: usize = 20_000;
-
-/// One edge's data, laid out contiguously for the edge pass.
-#[derive(Debug, Clone, Copy)]
-struct EdgeTerm {
-    i: u32,
-    j: u32,
-    /// `1/k_ij`, so that the weight of eq. (12) takes one division.
-    inv_k: f64,
-    alpha: f64,
-}
-
-/// Robots without an edge between them repel once closer than this many times `δ`.
-pub const NON_NEIGHBOUR_REACH: f64 = 2.0;
-
-/// Repulsion between robots that share no edge (see the module docs).
-#[derive(Debug, Clone)]
-struct Avoidance {
-    /// Distance below which the repulsion acts, `NON_NEIGHBOUR_REACH δ`.
-    reach: f64,
-    /// `1/k_a`, with `d(k_a) = reach`.
-    inv_k: f64,
-    /// Mean `α` of the formation's edges.
-    alpha: f64,
-    /// Per robot, its neighbours in increasing order, at the incidence offsets.
-    neighbours: Vec<u32>,
-    grid: PairGrid,
-}
-
-impl Avoidance {
-    fn new(formation: &Formation, offsets: &[usize]) -> Result<Option<Self>> {
-        let graph = formation.graph();
-        let n = graph.n();
-        if graph.m() == n * (n - 1) / 2 {
-            return Ok(None);
-        }
-        let delta = formation.delta();
-        let reach = NON_NEIGHBOUR_REACH * delta;
-        let mut neighbours = vec![0u32; offsets[n]];
-        let mut fill = offsets[..n].to_vec();
-        for &(i, j) in graph.edges() {
-            for (a, b) in [(i, j), (j, i)] {
-                neighbours[fill[a]] = b as u32;
-                fill[a] += 1;
-            }
-        }
-        for r in 0..n {
-            neighbours[offsets[r]..offsets[r + 1]].sort_unstable();
-        }
-        let alpha = formation.alpha().iter().sum::<f64>() / graph.m() as f64;
-        Ok(Some(Avoidance { reach, inv_k: 1.0 / gain_for_distance(reach, delta)?, alpha, neighbours, grid: PairGrid::new(n) }))
-    }
-
-    /// Adds the repulsion of every close pair without an edge to `u`; returns how many
-    /// of their weights hit the repulsion cap.
-    fn apply(&mut self, offsets: &[usize], z: &[[f64; 2]], delta: f64, u: &mut [[f64; 2]]) -> usize {
-        let Avoidance { reach, inv_k, alpha, neighbours, grid } = self;
-        let mut clamped = 0;
-        grid.each_pair_below(z, *reach, |d, i, j| {
-            if neighbours[offsets[i]..offsets[i + 1]].binary_search(&(j as u32)).is_ok() {
-                return;
-            }
-            let w = weight_inv_k(d, *inv_k, *alpha, delta);
-            clamped += usize::from(w.clamped);
-            let w = w.value.min(0.0);
-            let f = [w * (z[i][0] - z[j][0]), w * (z[i][1] - z[j][1])];
-            u[i] = [u[i][0] - f[0], u[i][1] - f[1]];
-            u[j] = [u[j][0] + f[0], u[j][1] + f[1]];
-        });
-        clamped
-    }
-}
-
-/// Flag of an [`Controller::incidence`] entry whose robot is the edge's first end `i`.
-const FIRST_END: u32 = 1;
-
 /// The control law for one formation, gain set and robot model, with its workspace.
 ///
 /// Built once (validating the gains and parameters), then evaluated any number of times
 /// without allocating.
 #[derive(Debug, Clone)]
 pub struct Controller {
-    edges: Vec<EdgeTerm>,
-    /// Robot `r`'s incident edges are `incidence[offsets[r]..offsets[r + 1]]`.
-    offsets: Vec<usize>,
-    /// Per robot, its incident edges in increasing edge order, each as `e << 1`, or
-    /// `e << 1 | FIRST_END` when the robot is the edge's first end.
-    incidence: Vec<u32>,
-    /// `f_e = w_e (z_i - z_j)` per edge: the edge pass's output, the robot pass's input.
-    forces: Vec<[f64; 2]>,
+    edges: EdgeSum,
+    /// Each edge's distance at the last step, when kept (see [`Controller::keep_distances`]).
+    distances: Option<Vec<f64>>,
     /// Threads a step may use (see [`Controller::set_threads`]).
     threads: usize,
     delta: f64,
@@ -179,42 +89,16 @@ impl Controller {
         if u32::try_from(graph.n()).is_err() {
             return Err(Error::invalid("graph.n", format!("at most {} robots, got {}", u32::MAX, graph.n())));
         }
-        if graph.m() > (u32::MAX >> 1) as usize {
-            return Err(Error::invalid("graph.m", format!("at most {} edges, got {}", u32::MAX >> 1, graph.m())));
-        }
-        let n = graph.n();
-        let mut edges = Vec::with_capacity(graph.m());
-        let mut offsets = vec![0usize; n + 1];
-        for (e, (&(i, j), (&k, &alpha))) in graph.edges().iter().zip(gains.iter().zip(formation.alpha())).enumerate() {
+        for (e, &k) in gains.iter().enumerate() {
             if !(k.is_finite() && k > 0.0) {
                 require_positive(&format!("gains[{e}]"), k)?;
             }
-            // Indices fit: n <= u32::MAX was checked above.
-            edges.push(EdgeTerm { i: i as u32, j: j as u32, inv_k: 1.0 / k, alpha });
-            offsets[i + 1] += 1;
-            offsets[j + 1] += 1;
         }
-        for r in 0..n {
-            offsets[r + 1] += offsets[r];
-        }
-        // Filling in edge order keeps each robot's list sorted by edge index.
-        let mut fill = offsets.clone();
-        let mut incidence = vec![0u32; 2 * edges.len()];
-        for (e, edge) in edges.iter().enumerate() {
-            // e << 1 fits: m <= u32::MAX >> 1 was checked above.
-            let tag = (e as u32) << 1;
-            for (r, flag) in [(edge.i, FIRST_END), (edge.j, 0)] {
-                incidence[fill[r as usize]] = tag | flag;
-                fill[r as usize] += 1;
-            }
-        }
-        let avoidance = Avoidance::new(formation, &offsets)?;
+        let n = graph.n();
         Ok(Controller {
-            avoidance,
-            forces: vec![[0.0; 2]; edges.len()],
-            edges,
-            offsets,
-            incidence,
+            edges: EdgeSum::new(n, graph.edges(), gains, formation.alpha(), formation.delta()),
+            distances: None,
+            avoidance: Avoidance::new(formation)?,
             threads: 1,
             delta: formation.delta(),
             params: *params,
@@ -231,8 +115,8 @@ impl Controller {
     }
 
     /// Lets a step use up to `threads` threads (default 1) when the graph has at least
-    /// [`PARALLEL_MIN_EDGES`] edges. The commands are bit for bit the same for every
-    /// thread count. A step on several threads spawns them (`std::thread::scope`), which
+    /// [`PARALLEL_MIN_EDGES`] edges, one chunk of [`chunk_count`] per thread at most. The
+    /// commands are bit for bit the same for every thread count. A step on several threads spawns them (`std::thread::scope`), which
     /// pays off only for large graphs; simulations run inside a batch, which already uses
     /// every core, should keep 1. Fails with [`Error::InvalidInput`] for 0.
     pub fn set_threads(&mut self, threads: usize) -> Result<()> {
@@ -289,59 +173,26 @@ impl Controller {
         &self.z
     }
 
+    /// From now on, keeps each edge's distance `|z_i - z_j|` at every step (see
+    /// [`Controller::distances`]), at the cost of one store per edge.
+    pub(crate) fn keep_distances(&mut self) {
+        self.distances.get_or_insert_with(|| vec![0.0; self.edges.m()]);
+    }
+
+    /// The edge distances of the last step, in edge order, once kept.
+    pub(crate) fn distances(&self) -> Option<&[f64]> {
+        self.distances.as_deref()
+    }
+
     /// Eq. (11) edge by edge for the loaded poses, plus the reference term at time `t` if
     /// any, then eq. (4) and saturation per robot. Fails with [`Error::Numerical`]
     /// (context `control`) if a command is not finite.
     pub(crate) fn command_into(&mut self, t: f64, out: &mut Command) -> Result<()> {
-        let (n, m) = (self.n(), self.edges.len());
-        out.resize(n, m);
-        let threads = if m >= PARALLEL_MIN_EDGES { self.threads.min(n) } else { 1 };
-        let Controller { edges, offsets, incidence, forces, z, delta, .. } = self;
-        let (edges, offsets, incidence, z, delta) = (&edges[..], &offsets[..], &incidence[..], &z[..], *delta);
-        let clamped = if threads == 1 {
-            let clamped = edge_pass(edges, z, delta, &mut out.weights, forces);
-            robot_pass(offsets, incidence, forces, &mut out.u);
-            clamped
-        } else {
-            let clamped = AtomicUsize::new(0);
-            let chunk = m.div_ceil(threads);
-            std::thread::scope(|scope| {
-                let mut parts = edges.chunks(chunk).zip(out.weights.chunks_mut(chunk)).zip(forces.chunks_mut(chunk));
-                let own = parts.next();
-                for ((edges, weights), forces) in parts {
-                    let clamped = &clamped;
-                    scope.spawn(move || clamped.fetch_add(edge_pass(edges, z, delta, weights, forces), Ordering::Relaxed));
-                }
-                if let Some(((edges, weights), forces)) = own {
-                    clamped.fetch_add(edge_pass(edges, z, delta, weights, forces), Ordering::Relaxed);
-                }
-            });
-            let forces = &forces[..];
-            std::thread::scope(|scope| {
-                // Robot ranges with about equal numbers of incident edges.
-                let total = incidence.len();
-                let (mut rest, mut first) = (&mut out.u[..], 0);
-                for part in 1..=threads {
-                    let end = if part == threads {
-                        n
-                    } else {
-                        offsets[..n].partition_point(|&o| o < part * total / threads).max(first)
-                    };
-                    let (u, tail) = rest.split_at_mut(end - first);
-                    let offsets = &offsets[first..=end];
-                    if part == threads {
-                        robot_pass(offsets, incidence, forces, u);
-                    } else {
-                        scope.spawn(move || robot_pass(offsets, incidence, forces, u));
-                    }
-                    (rest, first) = (tail, end);
-                }
-            });
-            clamped.into_inner()
-        };
-        out.clamped = clamped;
+        out.resize(self.n(), self.edges.m());
+        let distances = self.distances.as_deref_mut();
+        out.clamped = self.edges.evaluate(&self.z, self.threads, &mut out.weights, distances, &mut out.u);
         if let Some(avoidance) = &mut self.avoidance {
-            out.clamped += avoidance.apply(&self.offsets, &self.z, self.delta, &mut out.u);
+            out.clamped += avoidance.apply(&self.z, self.delta, &mut out.u);
         }
         if let Some(reference) = &self.reference {
             let (r, r_dot) = reference.at(t);
@@ -366,50 +217,6 @@ impl Controller {
             out.saturated[r] = wheel.saturated;
         }
         Ok(())
-    }
-}
-
-/// Edges the edge pass takes at a time: their differences `z_i - z_j` stay in L1.
-const BLOCK: usize = 128;
-
-/// The edge pass over a run of edges: the weight `w_e` of eq. (12) into `weights` and
-/// `f_e = w_e (z_i - z_j)`, the edge's term of eq. (8), into `forces`. Returns how many
-/// weights hit the repulsion cap.
-///
-/// Per block of [`BLOCK`] edges, a first loop gathers the differences `z_i - z_j`; the
-/// second, branch-free and over contiguous data, evaluates the weights in SIMD lanes.
-fn edge_pass(edges: &[EdgeTerm], z: &[[f64; 2]], delta: f64, weights: &mut [f64], forces: &mut [[f64; 2]]) -> usize {
-    let mut clamped = 0;
-    let mut diff = [[0.0f64; 2]; BLOCK];
-    for ((edges, weights), forces) in edges.chunks(BLOCK).zip(weights.chunks_mut(BLOCK)).zip(forces.chunks_mut(BLOCK)) {
-        for (edge, d) in edges.iter().zip(&mut diff) {
-            let (zi, zj) = (z[edge.i as usize], z[edge.j as usize]);
-            *d = [zi[0] - zj[0], zi[1] - zj[1]];
-        }
-        for (((edge, d), w_out), f_out) in edges.iter().zip(&diff).zip(weights.iter_mut()).zip(forces.iter_mut()) {
-            let w = weight_inv_k((d[0] * d[0] + d[1] * d[1]).sqrt(), edge.inv_k, edge.alpha, delta);
-            clamped += usize::from(w.clamped);
-            *w_out = w.value;
-            *f_out = [w.value * d[0], w.value * d[1]];
-        }
-    }
-    clamped
-}
-
-/// The robot pass for a run of robots: `u_r = Σ ∓f_e` over robot `r`'s incident edges
-/// in edge order (eqs. 8/11: the edge's first end `i` gets `-f_e`, its second end `j`
-/// gets `+f_e`). `offsets` holds the `u.len() + 1` bounds of these robots' lists.
-fn robot_pass(offsets: &[usize], incidence: &[u32], forces: &[[f64; 2]], u: &mut [[f64; 2]]) {
-    for (u_r, bounds) in u.iter_mut().zip(offsets.windows(2)) {
-        let mut acc = [0.0f64; 2];
-        for &entry in &incidence[bounds[0]..bounds[1]] {
-            // `acc - f` is `acc + (-f)` bit for bit: flip f's sign bits, branch-free.
-            let sign = u64::from(entry & FIRST_END) << 63;
-            let f = forces[(entry >> 1) as usize];
-            acc[0] += f64::from_bits(f[0].to_bits() ^ sign);
-            acc[1] += f64::from_bits(f[1].to_bits() ^ sign);
-        }
-        *u_r = acc;
     }
 }
 

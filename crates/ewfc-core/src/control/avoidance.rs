@@ -1,0 +1,88 @@
+//! Repulsion between robots that share no edge.
+//!
+//! The barrier of eq. (12) lives on the edges, so on a graph that is not complete two
+//! robots without an edge between them could drive into each other (a study of minimally
+//! rigid graphs found such collisions in most runs). Every such pair closer than
+//! [`NON_NEIGHBOUR_REACH`] `δ` therefore gets the repulsive part of the same law,
+//! `w = α min(0, 1 - (1/k_a) csch²((d - δ)/k_a))`, with `k_a` the gain whose equilibrium
+//! distance (eq. 16) is that reach, so the term fades to zero continuously there and
+//! never attracts. It is symmetric (the centroid of the points B still stays put), found
+//! in O(N) by a hashed cell grid, and absent on complete graphs, where every pair is an
+//! edge: the paper's law is unchanged there.
+
+use crate::edge::{gain_for_distance, weight_inv_k};
+use crate::error::Result;
+use crate::formation::Formation;
+use crate::pairs::PairGrid;
+
+/// Robots without an edge between them repel once closer than this many times `δ`.
+pub const NON_NEIGHBOUR_REACH: f64 = 2.0;
+
+/// Repulsion between robots that share no edge (see the module docs).
+#[derive(Debug, Clone)]
+pub(super) struct Avoidance {
+    /// Distance below which the repulsion acts, `NON_NEIGHBOUR_REACH δ`.
+    reach: f64,
+    /// `1/k_a`, with `d(k_a) = reach`.
+    inv_k: f64,
+    /// Mean `α` of the formation's edges.
+    alpha: f64,
+    /// Robot `r`'s neighbours, in increasing order, are
+    /// `neighbours[offsets[r]..offsets[r + 1]]`.
+    offsets: Vec<usize>,
+    neighbours: Vec<u32>,
+    grid: PairGrid,
+}
+
+impl Avoidance {
+    /// `None` on a complete graph, where every pair is an edge.
+    pub(super) fn new(formation: &Formation) -> Result<Option<Self>> {
+        let graph = formation.graph();
+        let n = graph.n();
+        if graph.m() == n * (n - 1) / 2 {
+            return Ok(None);
+        }
+        let delta = formation.delta();
+        let reach = NON_NEIGHBOUR_REACH * delta;
+        let mut offsets = vec![0usize; n + 1];
+        for &(i, j) in graph.edges() {
+            offsets[i + 1] += 1;
+            offsets[j + 1] += 1;
+        }
+        for r in 0..n {
+            offsets[r + 1] += offsets[r];
+        }
+        let mut neighbours = vec![0u32; offsets[n]];
+        let mut fill = offsets[..n].to_vec();
+        for &(i, j) in graph.edges() {
+            for (a, b) in [(i, j), (j, i)] {
+                neighbours[fill[a]] = b as u32;
+                fill[a] += 1;
+            }
+        }
+        for r in 0..n {
+            neighbours[offsets[r]..offsets[r + 1]].sort_unstable();
+        }
+        let alpha = formation.alpha().iter().sum::<f64>() / graph.m() as f64;
+        Ok(Some(Avoidance { reach, inv_k: 1.0 / gain_for_distance(reach, delta)?, alpha, offsets, neighbours, grid: PairGrid::new(n) }))
+    }
+
+    /// Adds the repulsion of every close pair without an edge to `u`; returns how many
+    /// of their weights hit the repulsion cap.
+    pub(super) fn apply(&mut self, z: &[[f64; 2]], delta: f64, u: &mut [[f64; 2]]) -> usize {
+        let Avoidance { reach, inv_k, alpha, offsets, neighbours, grid } = self;
+        let mut clamped = 0;
+        grid.each_pair_below(z, *reach, |d, i, j| {
+            if neighbours[offsets[i]..offsets[i + 1]].binary_search(&(j as u32)).is_ok() {
+                return;
+            }
+            let w = weight_inv_k(d, *inv_k, *alpha, delta);
+            clamped += usize::from(w.clamped);
+            let w = w.value.min(0.0);
+            let f = [w * (z[i][0] - z[j][0]), w * (z[i][1] - z[j][1])];
+            u[i] = [u[i][0] - f[0], u[i][1] - f[1]];
+            u[j] = [u[j][0] + f[0], u[j][1] + f[1]];
+        });
+        clamped
+    }
+}

@@ -1,0 +1,288 @@
+//! The edge sum of eqs. (8)/(11), `u_i = -Σ_{j ∈ N_i} w_ij(z) (z_i - z_j)`, evaluated
+//! edge by edge over the edge list (never the Laplacian) in an order fixed by the graph
+//! alone, so that the result is bit for bit the same on any number of threads.
+//!
+//! **Order of the sums.** The edge list is cut into [`chunk_count`] runs of consecutive
+//! edges, a number that depends only on N and M. Within a chunk, each edge's term
+//! `f_e = w_e (z_i - z_j)` is scattered serially in edge order into the chunk's own sums
+//! (`p_i -= f_e`, `p_j += f_e`); then `u_r` is the chunk sums of robot `r` added in chunk
+//! order. Threads take whole chunks. A graph of fewer than [`PARALLEL_MIN_EDGES`] edges
+//! is one chunk, and its sums are exactly those of a serial scatter over the edges.
+//!
+//! **Lanes.** A chunk is taken in blocks of [`BLOCK`] edges, each in three loops: gather
+//! `z_i - z_j`; distances and weights (eq. 12), branch-free over contiguous data so that
+//! they run in SIMD lanes; scatter. For chunks of at least [`WIDE_MIN_EDGES`] edges the
+//! loops are compiled a second time for AVX-512 and picked at run time when the CPU has
+//! it (8 lanes instead of the 2 of baseline x86-64). Rust never contracts `a * b + c`
+//! into a fused multiply-add and every operation in the loops is IEEE-exact, `sqrt`
+//! included, so both builds give the same bits.
+
+use crate::edge::weight_inv_k;
+
+/// Edges per reduction chunk, about: a chunk's data stays in L2 while it is summed.
+pub const CHUNK_EDGES: usize = 16_384;
+
+/// Most chunks a graph is cut into.
+const MAX_CHUNKS: usize = 64;
+
+/// Graphs with fewer edges are one chunk, summed on the caller's thread whatever the
+/// thread count: below this, spawning would cost more than it saves.
+pub const PARALLEL_MIN_EDGES: usize = 2 * CHUNK_EDGES;
+
+/// Edges whose distances and weights are evaluated together.
+const BLOCK: usize = 64;
+
+/// Chunks from which the AVX-512 build of the loops is used, when the CPU has it; on
+/// shorter ones its longer set-up costs more than its wider lanes save.
+const WIDE_MIN_EDGES: usize = 256;
+
+/// How many chunks a graph of `n` robots and `m` edges is cut into: about one per
+/// [`CHUNK_EDGES`] edges, at most [`MAX_CHUNKS`], and at most `m / n`, so that the
+/// chunks' partial sums (N per chunk) never take more memory than the edges themselves.
+pub fn chunk_count(n: usize, m: usize) -> usize {
+    (m / CHUNK_EDGES).clamp(1, MAX_CHUNKS).min((m / n.max(1)).max(1))
+}
+
+/// One thread's work space for a block: differences, distances and weights.
+#[derive(Debug, Clone)]
+pub(super) struct Lanes {
+    dx: [f64; BLOCK],
+    dy: [f64; BLOCK],
+    d: [f64; BLOCK],
+}
+
+impl Default for Lanes {
+    fn default() -> Self {
+        Lanes { dx: [0.0; BLOCK], dy: [0.0; BLOCK], d: [0.0; BLOCK] }
+    }
+}
+
+/// A run of consecutive edges: their ends, `1/k` (so that a weight takes one division)
+/// and `α`.
+#[derive(Debug, Clone, Copy)]
+struct Run<'a> {
+    ends: &'a [[u32; 2]],
+    inv_k: &'a [f64],
+    alpha: &'a [f64],
+}
+
+/// Where a run's results go: its weights, optionally its distances, and the sums of
+/// its terms per robot (all N robots; zeroed first).
+struct Sink<'a> {
+    weights: &'a mut [f64],
+    distances: Option<&'a mut [f64]>,
+    sums: &'a mut [[f64; 2]],
+}
+
+/// The edges of a formation with their gains, ready for [`EdgeSum::evaluate`].
+#[derive(Debug, Clone)]
+pub(super) struct EdgeSum {
+    n: usize,
+    ends: Vec<[u32; 2]>,
+    inv_k: Vec<f64>,
+    alpha: Vec<f64>,
+    delta: f64,
+    /// Edges per chunk (the last may have fewer).
+    chunk: usize,
+    chunks: usize,
+    /// Chunk `c`'s sums at `c * n..(c + 1) * n`; empty for a single chunk.
+    partials: Vec<[f64; 2]>,
+    lanes: Box<Lanes>,
+}
+
+impl EdgeSum {
+    /// `edges` as `(i, j)` with `i != j`, indices below `n <= u32::MAX`; one finite
+    /// `k > 0` and one `α` per edge (checked by the caller).
+    pub(super) fn new(n: usize, edges: &[(usize, usize)], gains: &[f64], alpha: &[f64], delta: f64) -> Self {
+        let m = edges.len();
+        let chunks = chunk_count(n, m);
+        EdgeSum {
+            n,
+            ends: edges.iter().map(|&(i, j)| [i as u32, j as u32]).collect(),
+            inv_k: gains.iter().map(|k| 1.0 / k).collect(),
+            alpha: alpha.to_vec(),
+            delta,
+            chunk: m.div_ceil(chunks).max(1),
+            chunks,
+            partials: if chunks > 1 { vec![[0.0; 2]; chunks * n] } else { Vec::new() },
+            lanes: Box::default(),
+        }
+    }
+
+    /// Number of edges M.
+    pub(super) fn m(&self) -> usize {
+        self.ends.len()
+    }
+
+    /// The edge sum at the points `z`: `u[r]` for every robot, each edge's weight into
+    /// `weights` and, when given, its distance `|z_i - z_j|` into `distances` (both in
+    /// edge order). Uses up to `threads` threads for graphs of [`PARALLEL_MIN_EDGES`] or
+    /// more edges. Returns how many weights hit the repulsion cap.
+    pub(super) fn evaluate(
+        &mut self,
+        z: &[[f64; 2]],
+        threads: usize,
+        weights: &mut [f64],
+        distances: Option<&mut [f64]>,
+        u: &mut [[f64; 2]],
+    ) -> usize {
+        let EdgeSum { n, ends, inv_k, alpha, delta, chunk, chunks, partials, lanes } = self;
+        let (n, chunk, delta) = (*n, *chunk, *delta);
+        if *chunks == 1 {
+            let run = Run { ends, inv_k, alpha };
+            return sum_run(run, z, delta, Sink { weights, distances, sums: u }, lanes);
+        }
+        let mut distance_parts = distances.map(|d| d.chunks_mut(chunk));
+        let mut jobs: Vec<(Run, Sink)> = Vec::with_capacity(*chunks);
+        for ((((ends, inv_k), alpha), weights), sums) in ends
+            .chunks(chunk)
+            .zip(inv_k.chunks(chunk))
+            .zip(alpha.chunks(chunk))
+            .zip(weights.chunks_mut(chunk))
+            .zip(partials.chunks_mut(n))
+        {
+            let distances = distance_parts.as_mut().and_then(|parts| parts.next());
+            jobs.push((Run { ends, inv_k, alpha }, Sink { weights, distances, sums }));
+        }
+        let threads = threads.clamp(1, jobs.len());
+        let per_thread = jobs.len().div_ceil(threads);
+        let clamped = if threads == 1 {
+            jobs.into_iter().map(|(run, sink)| sum_run(run, z, delta, sink, lanes)).sum()
+        } else {
+            let mut groups = Vec::with_capacity(threads);
+            while !jobs.is_empty() {
+                let rest = jobs.split_off(per_thread.min(jobs.len()));
+                groups.push(std::mem::replace(&mut jobs, rest));
+            }
+            let mut groups = groups.into_iter();
+            let own = groups.next().unwrap_or_default();
+            std::thread::scope(|scope| {
+                let spawned: Vec<_> = groups
+                    .map(|group| {
+                        scope.spawn(move || {
+                            let mut lanes = Lanes::default();
+                            group.into_iter().map(|(run, sink)| sum_run(run, z, delta, sink, &mut lanes)).sum::<usize>()
+                        })
+                    })
+                    .collect();
+                let mine: usize = own.into_iter().map(|(run, sink)| sum_run(run, z, delta, sink, lanes)).sum();
+                // A panic in a worker is a bug; scope re-raises it on this thread.
+                mine + spawned.into_iter().map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))).sum::<usize>()
+            })
+        };
+        for (r, u_r) in u.iter_mut().enumerate() {
+            let mut acc = partials[r];
+            for c in 1..*chunks {
+                let p = partials[c * n + r];
+                acc = [acc[0] + p[0], acc[1] + p[1]];
+            }
+            *u_r = acc;
+        }
+        clamped
+    }
+}
+
+/// Sums one run into `sink` (see the module docs), in the AVX-512 build when the run is
+/// long enough and the CPU has it. Returns how many weights hit the repulsion cap.
+fn sum_run(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut Lanes) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if run.ends.len() >= WIDE_MIN_EDGES && std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has the one feature the function is compiled for (just checked).
+        return unsafe { sum_run_avx512(run, z, delta, sink, lanes) };
+    }
+    sum_run_lanes(run, z, delta, sink, lanes)
+}
+
+/// [`sum_run_lanes`] compiled for AVX-512.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn sum_run_avx512(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut Lanes) -> usize {
+    sum_run_lanes(run, z, delta, sink, lanes)
+}
+
+/// The three loops of a block (see the module docs), block after block.
+#[inline(always)]
+fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut Lanes) -> usize {
+    let Sink { weights, mut distances, sums } = sink;
+    sums.fill([0.0; 2]);
+    let mut clamped = 0;
+    for (b, ends) in run.ends.chunks(BLOCK).enumerate() {
+        let start = b * BLOCK;
+        let len = ends.len();
+        let (dx, dy, d) = (&mut lanes.dx[..len], &mut lanes.dy[..len], &mut lanes.d[..len]);
+        let (inv_k, alpha, w) = (&run.inv_k[start..start + len], &run.alpha[start..start + len], &mut weights[start..start + len]);
+        for (e, &[i, j]) in ends.iter().enumerate() {
+            let (zi, zj) = (z[i as usize], z[j as usize]);
+            dx[e] = zi[0] - zj[0];
+            dy[e] = zi[1] - zj[1];
+        }
+        for e in 0..len {
+            d[e] = (dx[e] * dx[e] + dy[e] * dy[e]).sqrt();
+            let weight = weight_inv_k(d[e], inv_k[e], alpha[e], delta);
+            clamped += usize::from(weight.clamped);
+            w[e] = weight.value;
+        }
+        if let Some(out) = distances.as_deref_mut() {
+            out[start..start + len].copy_from_slice(d);
+        }
+        scatter(ends, dx, dy, w, sums);
+    }
+    clamped
+}
+
+/// `sums[i] -= f_e`, `sums[j] += f_e` with `f_e = w_e (dx_e, dy_e)`, edge after edge.
+///
+/// While consecutive edges share their first end `i`, its sum stays in a register: no
+/// edge of such a run touches `sums[i]` otherwise (no self loops), so the additions are
+/// the serial scatter's, in its order, without a store and reload per edge.
+#[inline(always)]
+fn scatter(ends: &[[u32; 2]], dx: &[f64], dy: &[f64], w: &[f64], sums: &mut [[f64; 2]]) {
+    let mut e = 0;
+    while e < ends.len() {
+        let i = ends[e][0];
+        let mut acc = sums[i as usize];
+        while e < ends.len() && ends[e][0] == i {
+            let f = [w[e] * dx[e], w[e] * dy[e]];
+            acc = [acc[0] - f[0], acc[1] - f[1]];
+            let s = &mut sums[ends[e][1] as usize];
+            *s = [s[0] + f[0], s[1] + f[1]];
+            e += 1;
+        }
+        sums[i as usize] = acc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_follow_the_size_of_the_graph_only() {
+        assert_eq!(chunk_count(5, 10), 1);
+        assert_eq!(chunk_count(1000, PARALLEL_MIN_EDGES - 1), 1);
+        assert_eq!(chunk_count(1000, 499_500), 499_500 / CHUNK_EDGES);
+        assert_eq!(chunk_count(100_000, 200_000), 2, "sparse: at most m / n chunks");
+        assert_eq!(chunk_count(10_000, 50_000_000), MAX_CHUNKS);
+    }
+
+    #[test]
+    fn runs_of_a_shared_first_end_scatter_like_a_serial_loop() {
+        // Edges with repeated first ends, both orientations and a first end that is
+        // another edge's second end.
+        let ends = [[0u32, 1], [0, 2], [0, 3], [2, 0], [2, 1], [1, 3], [3, 2], [3, 0]];
+        let dx: Vec<f64> = (0..8).map(|e| 0.1 + 0.37 * e as f64).collect();
+        let dy: Vec<f64> = (0..8).map(|e| -0.2 + 0.11 * (e * e) as f64).collect();
+        let w: Vec<f64> = (0..8).map(|e| 1.0 / (1.0 + e as f64)).collect();
+        let mut sums = vec![[0.0; 2]; 4];
+        scatter(&ends, &dx, &dy, &w, &mut sums);
+        let mut serial = vec![[0.0f64; 2]; 4];
+        for (e, &[i, j]) in ends.iter().enumerate() {
+            let f = [w[e] * dx[e], w[e] * dy[e]];
+            serial[i as usize][0] -= f[0];
+            serial[i as usize][1] -= f[1];
+            serial[j as usize][0] += f[0];
+            serial[j as usize][1] += f[1];
+        }
+        assert_eq!(sums, serial);
+    }
+}
