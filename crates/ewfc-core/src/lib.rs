@@ -18,6 +18,7 @@ pub mod rng;
 pub mod robot;
 pub mod robustness;
 pub mod sim;
+pub mod trig;
 pub mod tune;
 
 pub use assign::{assign_slots, assign_to_points, AssignOptions, Assignment};

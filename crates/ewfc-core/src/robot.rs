@@ -120,11 +120,10 @@ impl RobotParams {
     }
 }
 
-/// `[cos θ, sin θ]` of a pose.
+/// `[cos θ, sin θ]` of a pose, by [`crate::trig::cos_sin`] (the same bits on every machine).
 #[inline]
 pub fn heading(pose: [f64; 3]) -> [f64; 2] {
-    let (s, c) = pose[2].sin_cos();
-    [c, s]
+    crate::trig::cos_sin(pose[2])
 }
 
 /// Unicycle kinematics, eq. (1): `[ẋ, ẏ, θ̇] = [v cos θ, v sin θ, w]`.

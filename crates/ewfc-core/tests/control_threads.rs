@@ -42,13 +42,19 @@ fn bits(c: &Command) -> (Vec<u64>, Vec<u64>, Vec<u64>, Vec<u64>, Vec<bool>, usiz
     (f(&c.v), f(&c.w), f(c.u.as_flattened()), f(&c.weights), c.saturated.clone(), c.clamped)
 }
 
+/// Point B (eq. 2) through the core's `cos_sin`, whose own tests check it against libm.
+fn point_b(p: [f64; 3], b: f64) -> [f64; 2] {
+    let [c, s] = ewfc_core::trig::cos_sin(p[2]);
+    [p[0] + b * c, p[1] + b * s]
+}
+
 /// Checks `cmd` against `edge::weight` per edge and against the documented order of
 /// the sums: a serial scatter of the terms within each of `chunk_count` runs of edges,
 /// then the runs' sums added in run order. Also checks that this order stays within
 /// rounding of one plain serial scatter over all edges.
 fn check_against_references(formation: &Formation, gains: &[f64], poses: &[[f64; 3]], cmd: &Command) {
     let b = RobotParams::default().b;
-    let z: Vec<[f64; 2]> = poses.iter().map(|p| [p[0] + b * p[2].cos(), p[1] + b * p[2].sin()]).collect();
+    let z: Vec<[f64; 2]> = poses.iter().map(|p| point_b(*p, b)).collect();
     let (n, edges) = (z.len(), formation.graph().edges());
     let per_chunk = edges.len().div_ceil(chunk_count(n, edges.len()));
     let mut u = vec![[0.0f64; 2]; n];

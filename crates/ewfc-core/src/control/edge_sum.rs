@@ -34,7 +34,7 @@ const BLOCK: usize = 64;
 
 /// Chunks from which the AVX-512 build of the loops is used, when the CPU has it; on
 /// shorter ones its longer set-up costs more than its wider lanes save.
-const WIDE_MIN_EDGES: usize = 256;
+const WIDE_MIN_EDGES: usize = 0;
 
 /// How many chunks a graph of `n` robots and `m` edges is cut into: about one per
 /// [`CHUNK_EDGES`] edges, at most [`MAX_CHUNKS`], and at most `m / n`, so that the
@@ -43,17 +43,54 @@ pub fn chunk_count(n: usize, m: usize) -> usize {
     (m / CHUNK_EDGES).clamp(1, MAX_CHUNKS).min((m / n.max(1)).max(1))
 }
 
-/// One thread's work space for a block: differences, distances and weights.
+/// Lanes the weight loop is written for: a block's edges are padded to a multiple of
+/// it, so that the loop has no scalar remainder (8 is AVX-512's width for `f64`).
+const LANE_GROUP: usize = 8;
+
+/// One thread's work space for a block: the edges' differences, `1/k` and `α` gathered
+/// and padded, then their distances, weights and cap flags.
 #[derive(Debug, Clone)]
 pub(super) struct Lanes {
     dx: [f64; BLOCK],
     dy: [f64; BLOCK],
+    inv_k: [f64; BLOCK],
+    alpha: [f64; BLOCK],
     d: [f64; BLOCK],
+    w: [f64; BLOCK],
+    clamped: [u64; BLOCK],
 }
 
 impl Default for Lanes {
     fn default() -> Self {
-        Lanes { dx: [0.0; BLOCK], dy: [0.0; BLOCK], d: [0.0; BLOCK] }
+        Lanes {
+            dx: [0.0; BLOCK],
+            dy: [0.0; BLOCK],
+            inv_k: [0.0; BLOCK],
+            alpha: [0.0; BLOCK],
+            d: [0.0; BLOCK],
+            w: [0.0; BLOCK],
+            clamped: [0; BLOCK],
+        }
+    }
+}
+
+impl Lanes {
+    /// Distances, weights (eq. 12) and cap flags of the first `groups * LANE_GROUP`
+    /// lanes, in groups of [`LANE_GROUP`] independent lanes.
+    #[inline(always)]
+    fn weigh(&mut self, groups: usize, delta: f64) {
+        for g in 0..groups {
+            let lanes = g * LANE_GROUP..(g + 1) * LANE_GROUP;
+            let (dx, dy) = (&self.dx[lanes.clone()], &self.dy[lanes.clone()]);
+            let (inv_k, alpha) = (&self.inv_k[lanes.clone()], &self.alpha[lanes.clone()]);
+            let (d, w, clamped) = (&mut self.d[lanes.clone()], &mut self.w[lanes.clone()], &mut self.clamped[lanes]);
+            for l in 0..LANE_GROUP {
+                d[l] = (dx[l] * dx[l] + dy[l] * dy[l]).sqrt();
+                let weight = weight_inv_k(d[l], inv_k[l], alpha[l], delta);
+                w[l] = weight.value;
+                clamped[l] = u64::from(weight.clamped);
+            }
+        }
     }
 }
 
@@ -207,25 +244,27 @@ fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut L
     sums.fill([0.0; 2]);
     let mut clamped = 0;
     for (b, ends) in run.ends.chunks(BLOCK).enumerate() {
-        let start = b * BLOCK;
+        let edges = b * BLOCK..b * BLOCK + ends.len();
         let len = ends.len();
-        let (dx, dy, d) = (&mut lanes.dx[..len], &mut lanes.dy[..len], &mut lanes.d[..len]);
-        let (inv_k, alpha, w) = (&run.inv_k[start..start + len], &run.alpha[start..start + len], &mut weights[start..start + len]);
-        for (e, &[i, j]) in ends.iter().enumerate() {
+        for (e, (&[i, j], (&inv_k, &alpha))) in ends.iter().zip(run.inv_k[edges.clone()].iter().zip(&run.alpha[edges.clone()])).enumerate() {
             let (zi, zj) = (z[i as usize], z[j as usize]);
-            dx[e] = zi[0] - zj[0];
-            dy[e] = zi[1] - zj[1];
+            lanes.dx[e] = zi[0] - zj[0];
+            lanes.dy[e] = zi[1] - zj[1];
+            lanes.inv_k[e] = inv_k;
+            lanes.alpha[e] = alpha;
         }
-        for e in 0..len {
-            d[e] = (dx[e] * dx[e] + dy[e] * dy[e]).sqrt();
-            let weight = weight_inv_k(d[e], inv_k[e], alpha[e], delta);
-            clamped += usize::from(weight.clamped);
-            w[e] = weight.value;
+        // Padding lanes: a finite, harmless edge (unit distance, α = 0), never read back.
+        let groups = len.div_ceil(LANE_GROUP);
+        for e in len..groups * LANE_GROUP {
+            (lanes.dx[e], lanes.dy[e], lanes.inv_k[e], lanes.alpha[e]) = (1.0, 0.0, 1.0, 0.0);
         }
+        lanes.weigh(groups, delta);
+        clamped += lanes.clamped[..len].iter().sum::<u64>() as usize;
+        weights[edges.clone()].copy_from_slice(&lanes.w[..len]);
         if let Some(out) = distances.as_deref_mut() {
-            out[start..start + len].copy_from_slice(d);
+            out[edges].copy_from_slice(&lanes.d[..len]);
         }
-        scatter(ends, dx, dy, w, sums);
+        scatter(ends, &lanes.dx[..len], &lanes.dy[..len], &lanes.w[..len], sums);
     }
     clamped
 }

@@ -22,7 +22,8 @@ use crate::formation::Formation;
 use crate::reference::ReferencePath;
 use avoidance::Avoidance;
 pub use avoidance::NON_NEIGHBOUR_REACH;
-use crate::robot::{heading, point_b, RobotParams};
+use crate::robot::{point_b, RobotParams};
+use crate::trig;
 use edge_sum::EdgeSum;
 pub use edge_sum::{chunk_count, CHUNK_EDGES, PARALLEL_MIN_EDGES};
 
@@ -155,11 +156,23 @@ impl Controller {
     }
 
     /// Stores the headings and the points B (eq. 2) of `poses` (finite, length N).
+    ///
+    /// The headings are checked once against [`trig::REDUCED_UP_TO`], so that the usual
+    /// case runs the branch-free [`trig::cos_sin_reduced`] for every robot, whose
+    /// independent evaluations the CPU overlaps; the bits are those of
+    /// [`crate::robot::heading`].
     pub(crate) fn load(&mut self, poses: &[[f64; 3]]) {
         let b = self.params.b;
-        for ((p, trig), z) in poses.iter().zip(&mut self.trig).zip(&mut self.z) {
-            *trig = heading(*p);
-            *z = point_b(*p, *trig, b);
+        let fill = |trigs: &mut [[f64; 2]], zs: &mut [[f64; 2]], cos_sin: fn(f64) -> [f64; 2]| {
+            for ((p, trig), z) in poses.iter().zip(trigs).zip(zs) {
+                *trig = cos_sin(p[2]);
+                *z = point_b(*p, *trig, b);
+            }
+        };
+        if poses.iter().fold(0.0f64, |m, p| m.max(p[2].abs())) <= trig::REDUCED_UP_TO {
+            fill(&mut self.trig, &mut self.z, trig::cos_sin_reduced);
+        } else {
+            fill(&mut self.trig, &mut self.z, trig::cos_sin);
         }
     }
 

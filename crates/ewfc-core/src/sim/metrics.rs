@@ -133,6 +133,11 @@ enum Watched {
 pub(crate) struct Monitor {
     n: usize,
     watched: Watched,
+    /// The watched pairs are the graph's edges in edge order, so that the controller's
+    /// edge distances can stand in for the monitor's own (see [`Monitor::observe`]).
+    edge_order: bool,
+    /// Work space of all-pairs formations: the pair distances of the step.
+    pair_distances: Vec<f64>,
     closest: PairGrid,
     settle_tol: f64,
     settled_since: Option<f64>,
@@ -170,8 +175,16 @@ impl Monitor {
         } else {
             Watched::Edges(formation.graph().edges().to_vec(), formation.desired_distances().to_vec())
         };
+        let edges = formation.graph().edges();
+        let edge_order = match &watched {
+            Watched::Edges(..) => true,
+            Watched::AllPairs(_) => edges.iter().copied().eq((0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j)))),
+        };
+        let pairs = if n <= ALL_PAIRS_UP_TO { n * n.saturating_sub(1) / 2 } else { 0 };
         Monitor {
             n,
+            edge_order,
+            pair_distances: vec![0.0; pairs],
             closest: PairGrid::new(if n <= ALL_PAIRS_UP_TO { 0 } else { n }),
             watched,
             settle_tol,
@@ -188,32 +201,47 @@ impl Monitor {
     }
 
     /// The shape error (max |d - d*| over the watched pairs) and, for all-pairs
-    /// formations, the closest pair of `z`.
-    fn scan(&self, z: &[[f64; 2]]) -> (f64, Option<(f64, usize, usize)>) {
-        let mut worst = 0.0f64;
-        match &self.watched {
-            Watched::AllPairs(desired) => {
-                let mut closest = (f64::INFINITY, 0, 1);
-                let mut pair = 0;
+    /// formations, the closest pair of `z` as (distance, pair index in row order).
+    /// `edge_distances`, when given, are the watched pairs' distances, computed as here;
+    /// otherwise all-pairs formations measure them into `pair_distances`.
+    fn scan(&mut self, z: &[[f64; 2]], edge_distances: Option<&[f64]>) -> (f64, Option<(f64, usize)>) {
+        let distances = match (edge_distances, &self.watched) {
+            (Some(ds), _) => ds,
+            (None, Watched::AllPairs(_)) => {
+                let mut out = self.pair_distances.iter_mut();
                 for i in 0..self.n {
-                    for j in i + 1..self.n {
-                        let d = dist(z[i], z[j]);
-                        worst = worst.max((d - desired[pair]).abs());
-                        if d < closest.0 {
-                            closest = (d, i, j);
-                        }
-                        pair += 1;
+                    for (j, d) in (i + 1..self.n).zip(&mut out) {
+                        *d = dist(z[i], z[j]);
                     }
                 }
-                (worst, Some(closest))
+                &self.pair_distances
             }
-            Watched::Edges(edges, desired) => {
-                for (&(i, j), &d_star) in edges.iter().zip(desired) {
-                    worst = worst.max((dist(z[i], z[j]) - d_star).abs());
-                }
-                (worst, None)
+            (None, Watched::Edges(edges, desired)) => {
+                let worst = edges.iter().zip(desired).fold(0.0f64, |w, (&(i, j), &d_star)| w.max((dist(z[i], z[j]) - d_star).abs()));
+                return (worst, None);
             }
+        };
+        let desired = match &self.watched {
+            Watched::AllPairs(desired) | Watched::Edges(_, desired) => desired,
+        };
+        let worst = distances.iter().zip(desired).fold(0.0f64, |w, (&d, &d_star)| w.max((d - d_star).abs()));
+        let closest = matches!(self.watched, Watched::AllPairs(_)).then(|| {
+            // The first pair of the smallest distance, as a scan in row order finds it.
+            distances.iter().enumerate().fold((f64::INFINITY, 0), |best, (p, &d)| if d < best.0 { (d, p) } else { best })
+        });
+        (worst, closest)
+    }
+
+    /// The robots `(i, j)`, `i < j`, of pair `p` in row order.
+    fn pair_robots(&self, mut p: usize) -> (usize, usize) {
+        for i in 0..self.n {
+            let row = self.n - 1 - i;
+            if p < row {
+                return (i, i + 1 + p);
+            }
+            p -= row;
         }
+        (0, 1)
     }
 
     /// The closest pair of a large formation if it is closer than the running minimum
@@ -253,12 +281,26 @@ impl Monitor {
         }
     }
 
+    /// Whether [`Monitor::observe`] can take the controller's edge distances.
+    pub(crate) fn takes_edge_distances(&self) -> bool {
+        self.edge_order
+    }
+
     /// Records the points B `z` at time `t`, returning for how long the shape error has
-    /// been below the tolerance (`None` if it is not below now).
+    /// been below the tolerance (`None` if it is not below now). `edge_distances` are the
+    /// controller's distances `|z_i - z_j|` per edge at these `z`, if it has them: the
+    /// same numbers (same formula), computed once for both when
+    /// [`Monitor::takes_edge_distances`].
     #[inline]
-    pub(crate) fn observe(&mut self, t: f64, z: &[[f64; 2]]) -> Option<f64> {
-        let (worst, closest) = self.scan(z);
-        let closest = closest.or_else(|| self.closer_pair(z));
+    pub(crate) fn observe(&mut self, t: f64, z: &[[f64; 2]], edge_distances: Option<&[f64]>) -> Option<f64> {
+        let (worst, closest) = self.scan(z, edge_distances.filter(|_| self.edge_order));
+        let closest = match closest {
+            Some((d, p)) => (d < self.min_distance).then(|| {
+                let (i, j) = self.pair_robots(p);
+                (d, i, j)
+            }),
+            None => self.closer_pair(z),
+        };
         if let Some((d, i, j)) = closest {
             if d < self.min_distance {
                 self.min_distance = d;
@@ -341,9 +383,9 @@ mod tests {
         let h = target.iter().map(|p| nalgebra::Point2::new(p[0], p[1])).collect();
         let formation = Formation::new(h, crate::graph::Graph::complete(3).unwrap(), 0.1, &[0.05]).unwrap();
         let mut m = Monitor::new(&formation, 0.02, None);
-        assert_eq!(m.observe(0.0, &[[0.0, 0.0], [0.5, 0.0], [0.0, 1.0]]), None);
-        assert_eq!(m.observe(1.0, &[[0.0, 0.0], [1.01, 0.0], [0.0, 1.0]]), Some(0.0));
-        assert_eq!(m.observe(2.0, &[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), Some(1.0));
+        assert_eq!(m.observe(0.0, &[[0.0, 0.0], [0.5, 0.0], [0.0, 1.0]], None), None);
+        assert_eq!(m.observe(1.0, &[[0.0, 0.0], [1.01, 0.0], [0.0, 1.0]], None), Some(0.0));
+        assert_eq!(m.observe(2.0, &[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], None), Some(1.0));
         m.step(&[true, false, false]);
         m.step(&[true, true, false]);
         m.control_update(3);
@@ -354,9 +396,33 @@ mod tests {
         assert_eq!((out.clamped_weights, out.control_updates), (3, 1));
         assert!(out.success);
         let mut again = m.clone();
-        again.observe(3.0, &[[0.0, 0.0], [0.05, 0.0], [0.0, 1.0]]);
+        again.observe(3.0, &[[0.0, 0.0], [0.05, 0.0], [0.0, 1.0]], None);
         let out = again.finish(&target, &target, 3, 3.0, 0.1, false, None).unwrap();
         assert_eq!((out.settling_time, out.success, out.min_distance_time), (None, false, 3.0));
+    }
+
+    #[test]
+    fn edge_distances_stand_in_only_for_pairs_in_edge_order() {
+        let target = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
+        let h: Vec<nalgebra::Point2<f64>> = target.iter().map(|p| nalgebra::Point2::new(p[0], p[1])).collect();
+        let rows = crate::graph::Graph::complete(4).unwrap();
+        let mut reversed = rows.edges().to_vec();
+        reversed.swap(0, 5);
+        let reversed = crate::graph::Graph::new(4, reversed).unwrap();
+        let z = [[0.0, 0.0], [0.9, 0.1], [0.2, 1.2], [1.0, 0.95]];
+        for (graph, takes) in [(rows, true), (reversed, false)] {
+            let formation = Formation::new(h.clone(), graph, 0.1, &[0.05]).unwrap();
+            let distances: Vec<f64> = formation.graph().edges().iter().map(|&(i, j)| dist(z[i], z[j])).collect();
+            let (mut own, mut shared) = (Monitor::new(&formation, 0.5, None), Monitor::new(&formation, 0.5, None));
+            assert_eq!(shared.takes_edge_distances(), takes);
+            assert_eq!(own.observe(0.0, &z, None), shared.observe(0.0, &z, Some(&distances)));
+            assert_eq!(own.min_distance_pair, shared.min_distance_pair);
+            // Wrong distances show whether they were used: only in edge order.
+            let zeros = vec![0.0; distances.len()];
+            let mut fooled = Monitor::new(&formation, 0.5, None);
+            fooled.observe(0.0, &z, Some(&zeros));
+            assert_eq!(fooled.min_distance == 0.0, takes);
+        }
     }
 
     #[test]

@@ -3,8 +3,9 @@
 //! period and held in between (zero-order hold, as on real robots receiving commands at
 //! 10-50 Hz).
 //!
-//! Every step is observed for the metrics; every `record_every`-th is stored in the
-//! [`Trajectory`]. The loop allocates nothing.
+//! Every step is observed for the metrics (at control steps from the distances the
+//! controller has just computed, when the metrics watch the graph's edges); every
+//! `record_every`-th is stored in the [`Trajectory`]. The loop allocates nothing.
 
 pub mod initial;
 pub mod integrate;
@@ -235,6 +236,9 @@ pub fn simulate(
     let biases: Vec<[f64; 2]> = formation.biases().iter().map(|h| [h.x, h.y]).collect();
     let shrink = params.point_b_speed_bound().map(|v| 2.0 * v * options.dt);
     let mut monitor = Monitor::new(formation, options.settle_tol, shrink);
+    if monitor.takes_edge_distances() {
+        controller.keep_distances();
+    }
     let mut trajectory = Trajectory::with_capacity(frames, n);
     let mut cmd = Command::default();
     let dt = options.dt;
@@ -242,14 +246,16 @@ pub fn simulate(
     let stopped_early = loop {
         let t = step as f64 * dt;
         controller.load(&poses);
-        let settled_for = monitor.observe(t, controller.points_b());
-        if step % plan.hold == 0 {
+        let control_now = step % plan.hold == 0;
+        if control_now {
             controller.command_into(t, &mut cmd).map_err(|e| match e {
                 Error::Numerical { reason, .. } => Error::numerical(at(t), reason),
                 other => other,
             })?;
             monitor.control_update(cmd.clamped);
         }
+        // At a control step the controller has just measured every edge at these points.
+        let settled_for = monitor.observe(t, controller.points_b(), controller.distances().filter(|_| control_now));
         let early = matches!((settled_for, options.early_stop_after), (Some(s), Some(hold)) if s >= hold);
         let last = early || step == plan.steps;
         if last || step % options.record_every == 0 {
