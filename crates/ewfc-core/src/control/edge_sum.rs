@@ -11,9 +11,11 @@
 //!
 //! **Lanes.** A chunk is taken in blocks of [`BLOCK`] edges, each in three loops: gather
 //! `z_i - z_j`; distances and weights (eq. 12), branch-free over contiguous data so that
-//! they run in SIMD lanes; scatter. For chunks of at least [`WIDE_MIN_EDGES`] edges the
-//! loops are compiled a second time for AVX-512 and picked at run time when the CPU has
-//! it (8 lanes instead of the 2 of baseline x86-64). Rust never contracts `a * b + c`
+//! they run in SIMD lanes; scatter. The loops are compiled a second time for AVX2 and
+//! picked at run time when the CPU has it: 4 lanes instead of the 2 of baseline x86-64.
+//! (An AVX-512 build was measured too: no faster on large graphs, where the divisions
+//! and square roots set the pace at the same rate per lane, and slower on small ones,
+//! where their longer latency is on the step's critical path.) Rust never contracts `a * b + c`
 //! into a fused multiply-add and every operation in the loops is IEEE-exact, `sqrt`
 //! included, so both builds give the same bits.
 
@@ -32,10 +34,6 @@ pub const PARALLEL_MIN_EDGES: usize = 2 * CHUNK_EDGES;
 /// Edges whose distances and weights are evaluated together.
 const BLOCK: usize = 64;
 
-/// Chunks from which the AVX-512 build of the loops is used, when the CPU has it; on
-/// shorter ones its longer set-up costs more than its wider lanes save.
-const WIDE_MIN_EDGES: usize = 0;
-
 /// How many chunks a graph of `n` robots and `m` edges is cut into: about one per
 /// [`CHUNK_EDGES`] edges, at most [`MAX_CHUNKS`], and at most `m / n`, so that the
 /// chunks' partial sums (N per chunk) never take more memory than the edges themselves.
@@ -44,7 +42,7 @@ pub fn chunk_count(n: usize, m: usize) -> usize {
 }
 
 /// Lanes the weight loop is written for: a block's edges are padded to a multiple of
-/// it, so that the loop has no scalar remainder (8 is AVX-512's width for `f64`).
+/// it, so that the loop has no scalar remainder (two AVX2 vectors of `f64`).
 const LANE_GROUP: usize = 8;
 
 /// One thread's work space for a block: the edges' differences, `1/k` and `α` gathered
@@ -219,21 +217,21 @@ impl EdgeSum {
     }
 }
 
-/// Sums one run into `sink` (see the module docs), in the AVX-512 build when the run is
-/// long enough and the CPU has it. Returns how many weights hit the repulsion cap.
+/// Sums one run into `sink` (see the module docs), in the AVX2 build when the CPU has
+/// it. Returns how many weights hit the repulsion cap.
 fn sum_run(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut Lanes) -> usize {
     #[cfg(target_arch = "x86_64")]
-    if run.ends.len() >= WIDE_MIN_EDGES && std::arch::is_x86_feature_detected!("avx512f") {
+    if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has the one feature the function is compiled for (just checked).
-        return unsafe { sum_run_avx512(run, z, delta, sink, lanes) };
+        return unsafe { sum_run_avx2(run, z, delta, sink, lanes) };
     }
     sum_run_lanes(run, z, delta, sink, lanes)
 }
 
-/// [`sum_run_lanes`] compiled for AVX-512.
+/// [`sum_run_lanes`] compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn sum_run_avx512(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut Lanes) -> usize {
+#[target_feature(enable = "avx2")]
+fn sum_run_avx2(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut Lanes) -> usize {
     sum_run_lanes(run, z, delta, sink, lanes)
 }
 
