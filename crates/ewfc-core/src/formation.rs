@@ -40,8 +40,10 @@ impl Formation {
                 ))
             }
         };
-        for (e, &a) in alpha.iter().enumerate() {
-            require_positive(&format!("formation.alpha[{e}]"), a)?;
+        // The field is named only on failure: formatting it for each of M edges would
+        // cost more than the rest of the construction.
+        if let Some(e) = alpha.iter().position(|a| !(a.is_finite() && *a > 0.0)) {
+            require_positive(&format!("formation.alpha[{e}]"), alpha[e])?;
         }
         let mut desired = Vec::with_capacity(graph.m());
         for (e, &(i, j)) in graph.edges().iter().enumerate() {

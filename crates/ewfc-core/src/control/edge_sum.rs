@@ -236,20 +236,37 @@ fn sum_run_avx2(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut La
 }
 
 /// The three loops of a block (see the module docs), block after block.
+///
+/// A block is [`BLOCK`] edges, or, where the list holds a *row* (edges `(i, j)`,
+/// `(i, j + 1)`, ... as a complete graph's list does), up to [`BLOCK`] edges of that
+/// row: its points `z_j` are contiguous, so the gather and the second ends' half of the
+/// scatter run in SIMD lanes too.
 #[inline(always)]
 fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut Lanes) -> usize {
     let Sink { weights, mut distances, sums } = sink;
     sums.fill([0.0; 2]);
     let mut clamped = 0;
-    for (b, ends) in run.ends.chunks(BLOCK).enumerate() {
-        let edges = b * BLOCK..b * BLOCK + ends.len();
-        let len = ends.len();
-        for (e, (&[i, j], (&inv_k, &alpha))) in ends.iter().zip(run.inv_k[edges.clone()].iter().zip(&run.alpha[edges.clone()])).enumerate() {
-            let (zi, zj) = (z[i as usize], z[j as usize]);
-            lanes.dx[e] = zi[0] - zj[0];
-            lanes.dy[e] = zi[1] - zj[1];
-            lanes.inv_k[e] = inv_k;
-            lanes.alpha[e] = alpha;
+    let mut start = 0;
+    while start < run.ends.len() {
+        let rest = &run.ends[start..];
+        let row = row_len(rest);
+        let len = if row >= MIN_ROW { row } else { rest.len().min(BLOCK) };
+        let (ends, edges) = (&rest[..len], start..start + len);
+        let (inv_k, alpha) = (&run.inv_k[edges.clone()], &run.alpha[edges.clone()]);
+        lanes.inv_k[..len].copy_from_slice(inv_k);
+        lanes.alpha[..len].copy_from_slice(alpha);
+        let (dx, dy) = (&mut lanes.dx[..len], &mut lanes.dy[..len]);
+        let [i, j0] = ends[0].map(|r| r as usize);
+        if row >= MIN_ROW {
+            let zi = z[i];
+            for ((dx, dy), zj) in dx.iter_mut().zip(dy.iter_mut()).zip(&z[j0..j0 + len]) {
+                (*dx, *dy) = (zi[0] - zj[0], zi[1] - zj[1]);
+            }
+        } else {
+            for ((dx, dy), &[i, j]) in dx.iter_mut().zip(dy.iter_mut()).zip(ends) {
+                let (zi, zj) = (z[i as usize], z[j as usize]);
+                (*dx, *dy) = (zi[0] - zj[0], zi[1] - zj[1]);
+            }
         }
         // Padding lanes: a finite, harmless edge (unit distance, α = 0), never read back.
         let groups = len.div_ceil(LANE_GROUP);
@@ -262,9 +279,50 @@ fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut L
         if let Some(out) = distances.as_deref_mut() {
             out[edges].copy_from_slice(&lanes.d[..len]);
         }
-        scatter(ends, &lanes.dx[..len], &lanes.dy[..len], &lanes.w[..len], sums);
+        let (dx, dy, w) = (&lanes.dx[..len], &lanes.dy[..len], &lanes.w[..len]);
+        if row >= MIN_ROW {
+            scatter_row(i, j0, dx, dy, w, sums);
+        } else {
+            scatter(ends, dx, dy, w, sums);
+        }
+        start += len;
     }
     clamped
+}
+
+/// Rows shorter than this go the general way: the row path's set-up would not pay.
+const MIN_ROW: usize = 16;
+
+/// How many leading edges of `ends` (at most [`BLOCK`]) form a row `(i, j)`, `(i, j + 1)`, ...
+/// A whole block is tested first without an early exit, which runs in SIMD lanes; only
+/// where a row ends inside it is the row measured edge by edge.
+#[inline(always)]
+fn row_len(ends: &[[u32; 2]]) -> usize {
+    let [i, j0] = ends[0];
+    let in_row = |(e, &[a, b]): (usize, &[u32; 2])| a == i && b.wrapping_sub(j0) as usize == e;
+    let head = &ends[..ends.len().min(BLOCK)];
+    if head.iter().enumerate().fold(true, |all, edge| all & in_row(edge)) {
+        head.len()
+    } else {
+        head.iter().enumerate().take_while(|&edge| in_row(edge)).count()
+    }
+}
+
+/// [`scatter`] for a row: edges `(i, j0 + e)`. The second ends are distinct and none is
+/// `i` (no self loops), so adding `f_e` to each `sums[j0 + e]` in one vector loop and
+/// then subtracting the `f_e` from `sums[i]` in edge order makes the same additions, in
+/// the same order for every sum, as the serial scatter.
+#[inline(always)]
+fn scatter_row(i: usize, j0: usize, dx: &[f64], dy: &[f64], w: &[f64], sums: &mut [[f64; 2]]) {
+    let mut acc = sums[i];
+    for (((s, &dx), &dy), &w) in sums[j0..j0 + w.len()].iter_mut().zip(dx).zip(dy).zip(w) {
+        let f = [w * dx, w * dy];
+        *s = [s[0] + f[0], s[1] + f[1]];
+    }
+    for ((&dx, &dy), &w) in dx.iter().zip(dy).zip(w) {
+        acc = [acc[0] - w * dx, acc[1] - w * dy];
+    }
+    sums[i] = acc;
 }
 
 /// `sums[i] -= f_e`, `sums[j] += f_e` with `f_e = w_e (dx_e, dy_e)`, edge after edge.
