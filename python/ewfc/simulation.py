@@ -66,8 +66,9 @@ def simulate(
     robots to the formation's slots from their starting points B; the result's
     ``assignment`` says which robot took which slot, and its metrics are measured against
     the relabelled formation. ``step_threads`` lets each control step of a large
-    formation (at least 20,000 edges) use that many threads, with bit-identical results;
-    batches already use every core and keep 1.
+    formation (at least 32,768 edges, cut into one chunk per 16,384 edges and at most
+    M/N chunks) use that many threads, with bit-identical results; batches already use
+    every core and keep 1.
     Starts with two points B within delta raise :class:`ewfc.InputError`; a state that
     leaves the finite numbers raises :class:`ewfc.NumericalError` with the time.
     """
