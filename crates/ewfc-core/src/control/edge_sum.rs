@@ -42,8 +42,8 @@ pub fn chunk_count(n: usize, m: usize) -> usize {
 }
 
 /// Lanes the weight loop is written for: a block's edges are padded to a multiple of
-/// it, so that the loop has no scalar remainder (two AVX2 vectors of `f64`).
-const LANE_GROUP: usize = 8;
+/// it, so that the loop has no scalar remainder (one AVX2 vector of `f64`).
+const LANE_GROUP: usize = 4;
 
 /// One thread's work space for a block: the edges' differences, `1/k` and `α` gathered
 /// and padded, then their distances, weights and cap flags.
