@@ -184,15 +184,12 @@ impl EdgeSum {
         let clamped = if threads == 1 {
             jobs.into_iter().map(|(run, sink)| sum_run(run, z, delta, sink, lanes)).sum()
         } else {
-            let mut groups = Vec::with_capacity(threads);
-            while !jobs.is_empty() {
-                let rest = jobs.split_off(per_thread.min(jobs.len()));
-                groups.push(std::mem::replace(&mut jobs, rest));
-            }
-            let mut groups = groups.into_iter();
-            let own = groups.next().unwrap_or_default();
+            let mut jobs = jobs.into_iter();
+            let own: Vec<_> = jobs.by_ref().take(per_thread).collect();
+            let groups: Vec<Vec<_>> = (1..threads).map(|_| jobs.by_ref().take(per_thread).collect()).collect();
             std::thread::scope(|scope| {
                 let spawned: Vec<_> = groups
+                    .into_iter()
                     .map(|group| {
                         scope.spawn(move || {
                             let mut lanes = Lanes::default();
