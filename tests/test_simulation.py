@@ -74,6 +74,40 @@ def test_control_is_the_simulators_function(exp2) -> None:
     np.testing.assert_allclose(cmd["u"], -lap @ sim.points_b[0], atol=1e-14)
 
 
+def test_controller_built_once_commands_like_control(exp2) -> None:
+    f, g, sim = exp2
+    controller = ewfc.Controller(f, g, v_max=0.3)
+    assert controller.n == 5
+    for frame in (0, 50, -1):
+        once = ewfc.control(sim.poses[frame], f, g.k, v_max=0.3)
+        again = controller.command(sim.poses[frame])
+        assert set(again) == set(once)
+        for key in ("v", "w", "u", "weights", "saturated"):
+            assert np.asarray(again[key]).tobytes() == np.asarray(once[key]).tobytes(), key
+        assert again["clamped"] == once["clamped"]
+    # The same bits on two threads (a small graph runs as one chunk either way).
+    two = ewfc.Controller(f, g, v_max=0.3, threads=2).command(sim.poses[0])
+    assert two["u"].tobytes() == controller.command(sim.poses[0])["u"].tobytes()
+
+
+@pytest.mark.parametrize(
+    ("make", "pattern"),
+    [
+        (lambda f, k: ewfc.Controller(f, k[:3]), r"gains: need one gain per edge \(10\), got 3"),
+        (lambda f, k: ewfc.Controller(f, -k), r"gains\[0\]: must be > 0"),
+        (lambda f, k: ewfc.Controller(f, k, threads=0), r"threads: must be >= 1"),
+        (lambda f, k: ewfc.Controller(f, k, w_max=0.0), r"robots\.w_max: must be > 0"),
+        (lambda f, k: ewfc.Controller(f, k).command(np.zeros((5, 2))), r"poses: must have shape \(N, 3\)"),
+        (lambda f, k: ewfc.Controller(f, k).command(np.zeros((4, 3))), r"poses: need one pose per robot \(5\), got 4"),
+        (lambda f, k: ewfc.Controller(f, k).command(np.full((5, 3), np.nan)), r"poses\[0\]\[0\]: must be a finite number"),
+    ],
+)
+def test_controller_rejects_bad_input_by_name(exp2, make, pattern) -> None:
+    f, g, _ = exp2
+    with pytest.raises(ewfc.InputError, match=pattern):
+        make(f, g.k)
+
+
 def test_same_inputs_same_bits_and_rk4_option() -> None:
     p = ewfc.presets.get("experiment1")
     f, g = p.formation, ewfc.tune(p.formation)

@@ -32,7 +32,7 @@ from ewfc._core import (
 )
 from ewfc.assignment import assign, formation_for
 from ewfc.batch import robustness, simulate_many, tune_many
-from ewfc.simulation import control, simulate
+from ewfc.simulation import Controller, control, simulate
 from ewfc.sweeps import sweep
 from ewfc.topology import RigidityWarning, check_rigidity
 from ewfc.tuning import tune
@@ -40,6 +40,7 @@ from ewfc.tuning import tune
 __all__ = [
     "REPULSION_CAP",
     "Assignment",
+    "Controller",
     "Formation",
     "InputError",
     "Metrics",

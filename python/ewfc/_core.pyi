@@ -2,10 +2,13 @@
 # built module by mypy.stubtest in tests/test_stubs.py.
 from typing import Any, Callable, final
 
+from typing_extensions import disjoint_base
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "Controller",
     "InputError",
     "Metrics",
     "NumericalError",
@@ -164,6 +167,23 @@ class SimResult:
     def metrics(self) -> Metrics: ...
     @property
     def assignment(self) -> Assignment | None: ...
+
+@disjoint_base
+class Controller:
+    def __new__(
+        cls,
+        formation: Formation,
+        gains: ArrayLike,
+        *,
+        b: float = 0.08,
+        v_max: float = 0.2,
+        w_max: float = 0.9,
+        saturation: str = "clip",
+        threads: int = 1,
+    ) -> Controller: ...
+    @property
+    def n(self) -> int: ...
+    def command(self, poses: ArrayLike) -> dict[str, Any]: ...
 
 def control(
     poses: ArrayLike,

@@ -88,6 +88,21 @@ def simulate(
 def control(
     poses: ArrayLike, formation: Formation, gains: TuneResult | ArrayLike, **robot: Any
 ) -> dict[str, Any]:
-    """Wheel commands (v, w) for the current poses: the same function the simulator and
-    the ROS 2 bridge call. ``robot`` takes ``b``, ``v_max``, ``w_max``, ``saturation``."""
+    """Wheel commands (v, w) for the current poses, building the law for this one call:
+    the same law the simulator runs. ``robot`` takes ``b``, ``v_max``, ``w_max``,
+    ``saturation``. A loop that commands the same formation again and again should build
+    a :class:`Controller` once instead."""
     return _core.control(np.asarray(poses, dtype=float), formation, gains_of(gains), **robot)
+
+
+class Controller(_core.Controller):
+    """The control law (eqs. 2, 4, 11, 12) of one formation, gain set and robot model,
+    built once; ``command(poses)`` returns the dict of :func:`control` (``v``, ``w``,
+    ``saturated``, ``u``, ``weights``, ``clamped``) without rebuilding anything, with the
+    GIL released. ``robot`` takes ``b``, ``v_max``, ``w_max``, ``saturation``;
+    ``threads`` splits the steps of large formations (see ``step_threads`` of
+    :func:`simulate`) with bit-identical results. The ROS 2 bridge drives its robots
+    with one."""
+
+    def __new__(cls, formation: Formation, gains: TuneResult | ArrayLike, *, threads: int = 1, **robot: Any) -> Controller:
+        return super().__new__(cls, formation, gains_of(gains), threads=threads, **robot)

@@ -6,6 +6,7 @@
 
 mod assign;
 mod batch;
+mod control;
 mod convert;
 mod edge_law;
 mod errors;
@@ -24,6 +25,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     assign::register(m)?;
     batch::register(m)?;
+    control::register(m)?;
     edge_law::register(m)?;
     formation::register(m)?;
     tuning::register(m)?;

@@ -1,5 +1,4 @@
-//! Closed-loop control and simulation: `control` (eqs. 2, 4, 11, 12 at one instant),
-//! `simulate` (fixed-step Euler/RK4 with zero-order hold), `random_poses`, and the
+//! Closed-loop simulation: `simulate` (fixed-step Euler/RK4 with zero-order hold), `random_poses`, and the
 //! shape metrics `procrustes_rms` / `max_distance_error`.
 
 use crate::assign::PyAssignment;
@@ -15,7 +14,6 @@ use pyo3::types::PyDict;
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySimResult>()?;
     m.add_class::<PyMetrics>()?;
-    m.add_function(wrap_pyfunction!(control, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(random_poses, m)?)?;
     m.add_function(wrap_pyfunction!(procrustes_rms, m)?)?;
@@ -23,14 +21,14 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-fn robot_params(py: Python<'_>, b: f64, v_max: f64, w_max: f64, saturation: &str) -> PyResult<RobotParams> {
+pub(crate) fn robot_params(py: Python<'_>, b: f64, v_max: f64, w_max: f64, saturation: &str) -> PyResult<RobotParams> {
     let params = RobotParams { b, v_max, w_max, saturation: Saturation::parse(saturation).map_err(|e| to_py(py, e))? };
     params.validate().map_err(|e| to_py(py, e))?;
     Ok(params)
 }
 
 /// An `(N, 3)` array of poses `[x, y, theta]`.
-fn poses(py: Python<'_>, field: &str, array: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<Vec<[f64; 3]>> {
+pub(crate) fn poses(py: Python<'_>, field: &str, array: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<Vec<[f64; 3]>> {
     let shape = array.shape();
     if shape[1] != 3 {
         return Err(input(py, field, format!("must have shape (N, 3) [x, y, theta], got ({}, {})", shape[0], shape[1])));
@@ -46,39 +44,8 @@ fn flat3<'py>(py: Python<'py>, data: Vec<f64>, shape: [usize; 3]) -> PyResult<Py
     Ok(PyArray1::from_vec(py, data).reshape(shape)?.unbind())
 }
 
-fn flat2<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: [usize; 2]) -> PyResult<Py<PyArray2<T>>> {
+pub(crate) fn flat2<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: [usize; 2]) -> PyResult<Py<PyArray2<T>>> {
     Ok(PyArray1::from_vec(py, data).reshape(shape)?.unbind())
-}
-
-/// Wheel commands for the current poses: a dict with `v`, `w`, `saturated` (N,), `u`
-/// (N, 2, the desired velocity of point B, eq. 11), `weights` (M,, eq. 12) and
-/// `clamped` (how many weights hit the repulsion cap).
-#[pyfunction]
-#[pyo3(signature = (poses, formation, gains, *, b = 0.08, v_max = 0.2, w_max = 0.9, saturation = "clip"))]
-#[allow(clippy::too_many_arguments)]
-fn control<'py>(
-    py: Python<'py>,
-    poses: PyArrayLike2<'py, f64, AllowTypeChange>,
-    formation: &PyFormation,
-    gains: PyArrayLike1<'py, f64, AllowTypeChange>,
-    b: f64,
-    v_max: f64,
-    w_max: f64,
-    saturation: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let params = robot_params(py, b, v_max, w_max, saturation)?;
-    let p = self::poses(py, "poses", &poses)?;
-    let k = convert::vector(&gains);
-    let cmd = ewfc_core::control(&p, &formation.inner, &k, &params).map_err(|e| to_py(py, e))?;
-    let n = cmd.v.len();
-    let d = PyDict::new(py);
-    d.set_item("v", PyArray1::from_vec(py, cmd.v))?;
-    d.set_item("w", PyArray1::from_vec(py, cmd.w))?;
-    d.set_item("saturated", PyArray1::from_vec(py, cmd.saturated))?;
-    d.set_item("u", flat2(py, cmd.u.into_iter().flatten().collect(), [n, 2])?)?;
-    d.set_item("weights", PyArray1::from_vec(py, cmd.weights))?;
-    d.set_item("clamped", cmd.clamped)?;
-    Ok(d)
 }
 
 /// `n` seeded random poses in the box `lo..hi` whose points B are at least

@@ -3,8 +3,8 @@
 One node, ``ewfc_bridge``, for the whole formation. Per robot it subscribes to a
 ``geometry_msgs/PoseStamped`` from motion capture (best effort) or a
 ``nav_msgs/Odometry``, and publishes ``geometry_msgs/Twist`` or ``TwistStamped`` on
-``cmd_vel``. A timer at ``ros.rate`` calls :func:`ewfc.control`, the function the
-simulator uses, and applies the safety rules of :mod:`ewfc.ros2.logic`:
+``cmd_vel``. A timer at ``ros.rate`` calls an :class:`ewfc.Controller` (the control
+law the simulator uses, built once, and again after a slot assignment), and applies the safety rules of :mod:`ewfc.ros2.logic`:
 
 - a pose older than ``ros.pose_timeout`` (or none yet) stops every robot, and the
   formation resumes by itself once all poses are fresh;
@@ -88,6 +88,7 @@ class Bridge:
         self.cmd_type = logic.cmd_type_for(ros.cmd_type, distro)
         self.robot_options: dict[str, Any] = {"b": robots.b, "v_max": robots.v_max, "w_max": robots.w_max,
                               "saturation": robots.saturation}
+        self.controller = ewfc.Controller(self.formation, self.gains, **self.robot_options)
         self.node = make_node("ewfc_bridge", ros.use_sim_time)
         self.log = self.node.get_logger()
         self.poses = np.full((self.n, 3), np.nan)
@@ -156,7 +157,7 @@ class Bridge:
             metrics.update(self._shape_metrics(z, d_min, i, j))
             reason = logic.safety_stop(stale, d_min, delta, ros.safety_margin) or ""
             if not reason:
-                out = ewfc.control(self.poses, self.formation, self.gains, **self.robot_options)
+                out = self.controller.command(self.poses)
                 v, w, finite = logic.safe_commands(out["v"], out["w"], self.robot_options["v_max"],
                                                    self.robot_options["w_max"])
                 saturated, weights = np.asarray(out["saturated"]), np.asarray(out["weights"])
@@ -179,6 +180,7 @@ class Bridge:
                                  exact_up_to=options.exact_up_to, starts=options.starts,
                                  max_iterations=options.max_iterations)
         self.formation = ewfc.formation_for(assignment)
+        self.controller = ewfc.Controller(self.formation, self.gains, **self.robot_options)
         self._to_assign = False
         slots = ", ".join(f"robot {i} -> slot {s}" for i, s in enumerate(assignment.slot_of_robot))
         self.log.info(f"slot assignment at start-up (rms {assignment.rms:.3f} m): {slots}")

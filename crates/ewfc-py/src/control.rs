@@ -1,0 +1,100 @@
+//! The control law at one instant (eqs. 2, 4, 11, 12): `control`, which builds the law
+//! for one call, and `Controller`, built once for a formation and its gains and then
+//! evaluated at every tick of a real-robot loop without rebuilding (checking the gains
+//! and preparing `1/k` per edge is O(M), as much work as a step itself).
+
+use crate::convert;
+use crate::errors::to_py;
+use crate::formation::PyFormation;
+use crate::guard::detached;
+use crate::simulation::{flat2, poses, robot_params};
+use ewfc_core::{Command, Controller};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyController>()?;
+    m.add_function(wrap_pyfunction!(control, m)?)?;
+    Ok(())
+}
+
+/// A dict with `v`, `w`, `saturated` (N,), `u` (N, 2, the desired velocity of point B,
+/// eq. 11), `weights` (M,, eq. 12) and `clamped` (how many weights hit the repulsion cap).
+fn command_dict<'py>(py: Python<'py>, cmd: Command) -> PyResult<Bound<'py, PyDict>> {
+    let n = cmd.v.len();
+    let d = PyDict::new(py);
+    d.set_item("v", PyArray1::from_vec(py, cmd.v))?;
+    d.set_item("w", PyArray1::from_vec(py, cmd.w))?;
+    d.set_item("saturated", PyArray1::from_vec(py, cmd.saturated))?;
+    d.set_item("u", flat2(py, cmd.u.into_iter().flatten().collect(), [n, 2])?)?;
+    d.set_item("weights", PyArray1::from_vec(py, cmd.weights))?;
+    d.set_item("clamped", cmd.clamped)?;
+    Ok(d)
+}
+
+/// The control law of one formation, gain set and robot model.
+#[pyclass(name = "Controller", module = "ewfc._core", subclass)]
+pub struct PyController {
+    inner: Controller,
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    #[pyo3(signature = (formation, gains, *, b = 0.08, v_max = 0.2, w_max = 0.9, saturation = "clip", threads = 1))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        formation: &PyFormation,
+        gains: PyArrayLike1<'_, f64, AllowTypeChange>,
+        b: f64,
+        v_max: f64,
+        w_max: f64,
+        saturation: &str,
+        threads: usize,
+    ) -> PyResult<Self> {
+        let params = robot_params(py, b, v_max, w_max, saturation)?;
+        let k = convert::vector(&gains);
+        let mut inner = Controller::new(&formation.inner, &k, &params).map_err(|e| to_py(py, e))?;
+        inner.set_threads(threads).map_err(|e| to_py(py, e))?;
+        Ok(PyController { inner })
+    }
+
+    /// Number of robots N.
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.n()
+    }
+
+    /// Commands for `poses` (N, 3) `[x, y, theta]`, the same dict as `control`; the GIL is
+    /// released while they are computed.
+    fn command<'py>(&mut self, py: Python<'py>, poses: PyArrayLike2<'py, f64, AllowTypeChange>) -> PyResult<Bound<'py, PyDict>> {
+        let p = self::poses(py, "poses", &poses)?;
+        let inner = &mut self.inner;
+        let cmd = detached(py, |_| {
+            let mut out = Command::default();
+            inner.compute(&p, 0.0, &mut out).map(|()| out)
+        })?;
+        command_dict(py, cmd)
+    }
+}
+
+/// Wheel commands for the current poses, building the law for this one call (see
+/// `Controller` for a loop): the dict of `Controller.command`.
+#[pyfunction]
+#[pyo3(signature = (poses, formation, gains, *, b = 0.08, v_max = 0.2, w_max = 0.9, saturation = "clip"))]
+#[allow(clippy::too_many_arguments)]
+fn control<'py>(
+    py: Python<'py>,
+    poses: PyArrayLike2<'py, f64, AllowTypeChange>,
+    formation: &PyFormation,
+    gains: PyArrayLike1<'py, f64, AllowTypeChange>,
+    b: f64,
+    v_max: f64,
+    w_max: f64,
+    saturation: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut controller = PyController::new(py, formation, gains, b, v_max, w_max, saturation, 1)?;
+    controller.command(py, poses)
+}
