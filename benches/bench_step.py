@@ -4,11 +4,13 @@ Control step: N = 100 and N = 1000 robots on the complete graph, biases on a 0.5
 square grid (ceil(sqrt N) columns, filled row by row), delta = 0.15 m, alpha = 0.05,
 exact gains, poses jittered uniformly by +-0.1 m around the grid with headings uniform
 in [-pi, pi) (seeded NumPy Generator), the robot of ``ewfc.simulation.SIM_DEFAULTS``
-with clip saturation. ``ewfc.control`` is timed per call as Python sees it: converting
-the inputs, building the controller (which checks the M gains), the step and the new
-output arrays. ``numpy_step`` is the same step vectorised over the edges (eqs. 2, 12,
-8/11, 4); before timing, its v, w, u and weights must agree with ``ewfc.control`` to
-1e-9 (largest difference over largest magnitude, per output), else the script exits 1.
+with clip saturation. Two ewfc columns, both timed per call as Python sees it
+(converting the inputs, the step, the new output arrays): ``Controller.command``, the
+law built once as a real-robot loop uses it, on 1 and on 2 threads, and ``ewfc.control``,
+which also builds the controller (checking the M gains) on every call. ``numpy_step``
+is the same step vectorised over the edges (eqs. 2, 12, 8/11, 4); before timing, its
+v, w, u and weights must agree with ``ewfc.control`` to 1e-9 (largest difference over
+largest magnitude, per output), else the script exits 1.
 
 Batches: Experiment 2 (exact gains) simulated from random starts (the default 4 m x
 4 m box, seeds 0..runs-1) for 60 s at dt = 0.01 by ``ewfc.simulate_many``, and tuned by
@@ -94,11 +96,12 @@ def main() -> int:
 
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, ewfc {ewfc.__version__}, "
           f"os.cpu_count() = {os.cpu_count()}")
-    print(f"robot {ROBOT}, saturation clip; medians over {step_repeats} calls; ewfc.control includes "
-          "its Python call, input/output conversion and building the controller each call")
+    print(f"robot {ROBOT}, saturation clip; medians over {step_repeats} calls, each with its Python call "
+          "and input/output conversion; ewfc.control also builds the controller each call")
     print()
-    print("| N | M | ewfc.control | NumPy step | NumPy / ewfc | largest relative difference |")
-    print("|---:|---:|---:|---:|---:|---:|")
+    print("| N | M | Controller.command | same, 2 threads | ewfc.control | NumPy step | NumPy / Controller "
+          "| largest relative difference |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
     rng = np.random.default_rng(0)
     for n in SIZES:
         formation, gains, poses = grid_case(n, rng)
@@ -109,10 +112,12 @@ def main() -> int:
         if differences[worst] > TOLERANCE:
             print(f"N = {n}: NumPy step and ewfc.control differ: {differences}", file=sys.stderr)
             return 1
+        built = [ewfc.Controller(formation, gains, saturation="clip", threads=t, **ROBOT) for t in (1, 2)]
+        t_one, t_two = (median_seconds(lambda c=c: c.command(poses), step_repeats) for c in built)
         t_ewfc = median_seconds(lambda: ewfc.control(poses, formation, gains, saturation="clip", **ROBOT), step_repeats)
         t_numpy = median_seconds(lambda: numpy_step(poses, formation, gains, **ROBOT), step_repeats)
-        print(f"| {n} | {formation.m} | {t_ewfc * 1e3:.3f} ms | {t_numpy * 1e3:.3f} ms | "
-              f"{t_numpy / t_ewfc:.1f}x | {differences[worst]:.1e} ({worst}) |")
+        ms = " | ".join(f"{t * 1e3:.3f} ms" for t in (t_one, t_two, t_ewfc, t_numpy))
+        print(f"| {n} | {formation.m} | {ms} | {t_numpy / t_one:.1f}x | {differences[worst]:.1e} ({worst}) |")
 
     preset = ewfc.presets.get("experiment2")
     formation = preset.formation
