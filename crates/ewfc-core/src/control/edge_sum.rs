@@ -92,13 +92,39 @@ impl Lanes {
     }
 }
 
-/// A run of consecutive edges: their ends, `1/k` (so that a weight takes one division)
-/// and `α`.
+/// A run of consecutive edges: their ends, `1/k` (so that a weight takes one division),
+/// `α`, and how the run is cut into blocks.
 #[derive(Debug, Clone, Copy)]
 struct Run<'a> {
     ends: &'a [[u32; 2]],
     inv_k: &'a [f64],
     alpha: &'a [f64],
+    blocks: &'a [Block],
+}
+
+/// `len` edges of a run from its edge `start`, and whether they are a row (see
+/// [`sum_run_lanes`]). Blocks depend on the edge list only, so they are cut once.
+#[derive(Debug, Clone, Copy)]
+struct Block {
+    start: usize,
+    len: usize,
+    row: bool,
+}
+
+/// The blocks of a run with edges `ends`: rows of at least [`MIN_ROW`] edges (up to
+/// [`BLOCK`]), and [`BLOCK`] edges at a time elsewhere.
+fn cut_blocks(ends: &[[u32; 2]]) -> Vec<Block> {
+    let mut blocks = Vec::with_capacity(ends.len().div_ceil(MIN_ROW));
+    let mut start = 0;
+    while start < ends.len() {
+        let rest = &ends[start..];
+        let [i, j0] = rest[0];
+        let row = rest.iter().take(BLOCK).enumerate().take_while(|&(e, &[a, b])| a == i && b.wrapping_sub(j0) as usize == e).count();
+        let len = if row >= MIN_ROW { row } else { rest.len().min(BLOCK) };
+        blocks.push(Block { start, len, row: row >= MIN_ROW });
+        start += len;
+    }
+    blocks
 }
 
 /// Where a run's results go: its weights, optionally its distances, and the sums of
@@ -122,6 +148,8 @@ pub(super) struct EdgeSum {
     chunks: usize,
     /// Chunk `c`'s sums at `c * n..(c + 1) * n`; empty for a single chunk.
     partials: Vec<[f64; 2]>,
+    /// Each chunk's blocks.
+    blocks: Vec<Vec<Block>>,
     lanes: Box<Lanes>,
 }
 
@@ -131,13 +159,16 @@ impl EdgeSum {
     pub(super) fn new(n: usize, edges: &[(usize, usize)], gains: &[f64], alpha: &[f64], delta: f64) -> Self {
         let m = edges.len();
         let chunks = chunk_count(n, m);
+        let chunk = m.div_ceil(chunks).max(1);
+        let ends: Vec<[u32; 2]> = edges.iter().map(|&(i, j)| [i as u32, j as u32]).collect();
         EdgeSum {
             n,
-            ends: edges.iter().map(|&(i, j)| [i as u32, j as u32]).collect(),
+            blocks: ends.chunks(chunk).map(cut_blocks).collect(),
+            ends,
             inv_k: gains.iter().map(|k| 1.0 / k).collect(),
             alpha: alpha.to_vec(),
             delta,
-            chunk: m.div_ceil(chunks).max(1),
+            chunk,
             chunks,
             partials: if chunks > 1 { vec![[0.0; 2]; chunks * n] } else { Vec::new() },
             lanes: Box::default(),
@@ -161,23 +192,24 @@ impl EdgeSum {
         distances: Option<&mut [f64]>,
         u: &mut [[f64; 2]],
     ) -> usize {
-        let EdgeSum { n, ends, inv_k, alpha, delta, chunk, chunks, partials, lanes } = self;
+        let EdgeSum { n, ends, inv_k, alpha, delta, chunk, chunks, partials, blocks, lanes } = self;
         let (n, chunk, delta) = (*n, *chunk, *delta);
         if *chunks == 1 {
-            let run = Run { ends, inv_k, alpha };
+            let run = Run { ends, inv_k, alpha, blocks: blocks.first().map_or(&[], Vec::as_slice) };
             return sum_run(run, z, delta, Sink { weights, distances, sums: u }, lanes);
         }
         let mut distance_parts = distances.map(|d| d.chunks_mut(chunk));
         let mut jobs: Vec<(Run, Sink)> = Vec::with_capacity(*chunks);
-        for ((((ends, inv_k), alpha), weights), sums) in ends
+        for (((((ends, inv_k), alpha), blocks), weights), sums) in ends
             .chunks(chunk)
             .zip(inv_k.chunks(chunk))
             .zip(alpha.chunks(chunk))
+            .zip(blocks.iter())
             .zip(weights.chunks_mut(chunk))
             .zip(partials.chunks_mut(n))
         {
             let distances = distance_parts.as_mut().and_then(|parts| parts.next());
-            jobs.push((Run { ends, inv_k, alpha }, Sink { weights, distances, sums }));
+            jobs.push((Run { ends, inv_k, alpha, blocks }, Sink { weights, distances, sums }));
         }
         let threads = threads.clamp(1, jobs.len());
         let per_thread = jobs.len().div_ceil(threads);
@@ -234,27 +266,23 @@ fn sum_run_avx2(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut La
 
 /// The three loops of a block (see the module docs), block after block.
 ///
-/// A block is [`BLOCK`] edges, or, where the list holds a *row* (edges `(i, j)`,
-/// `(i, j + 1)`, ... as a complete graph's list does), up to [`BLOCK`] edges of that
-/// row: its points `z_j` are contiguous, so the gather and the second ends' half of the
-/// scatter run in SIMD lanes too.
+/// A block (see [`cut_blocks`]) is [`BLOCK`] edges, or, where the list holds a *row*
+/// (edges `(i, j)`, `(i, j + 1)`, ... as a complete graph's list does), up to [`BLOCK`]
+/// edges of that row: its points `z_j` are contiguous, so the gather and the second
+/// ends' half of the scatter run in SIMD lanes too.
 #[inline(always)]
 fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut Lanes) -> usize {
     let Sink { weights, mut distances, sums } = sink;
     sums.fill([0.0; 2]);
     let mut clamped = 0;
-    let mut start = 0;
-    while start < run.ends.len() {
-        let rest = &run.ends[start..];
-        let row = row_len(rest);
-        let len = if row >= MIN_ROW { row } else { rest.len().min(BLOCK) };
-        let (ends, edges) = (&rest[..len], start..start + len);
+    for &Block { start, len, row } in run.blocks {
+        let (ends, edges) = (&run.ends[start..start + len], start..start + len);
         let (inv_k, alpha) = (&run.inv_k[edges.clone()], &run.alpha[edges.clone()]);
         lanes.inv_k[..len].copy_from_slice(inv_k);
         lanes.alpha[..len].copy_from_slice(alpha);
         let (dx, dy) = (&mut lanes.dx[..len], &mut lanes.dy[..len]);
         let [i, j0] = ends[0].map(|r| r as usize);
-        if row >= MIN_ROW {
+        if row {
             let zi = z[i];
             for ((dx, dy), zj) in dx.iter_mut().zip(dy.iter_mut()).zip(&z[j0..j0 + len]) {
                 (*dx, *dy) = (zi[0] - zj[0], zi[1] - zj[1]);
@@ -277,33 +305,17 @@ fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut L
             out[edges].copy_from_slice(&lanes.d[..len]);
         }
         let (dx, dy, w) = (&lanes.dx[..len], &lanes.dy[..len], &lanes.w[..len]);
-        if row >= MIN_ROW {
+        if row {
             scatter_row(i, j0, dx, dy, w, sums);
         } else {
             scatter(ends, dx, dy, w, sums);
         }
-        start += len;
     }
     clamped
 }
 
 /// Rows shorter than this go the general way: the row path's set-up would not pay.
 const MIN_ROW: usize = 16;
-
-/// How many leading edges of `ends` (at most [`BLOCK`]) form a row `(i, j)`, `(i, j + 1)`, ...
-/// A whole block is tested first without an early exit, which runs in SIMD lanes; only
-/// where a row ends inside it is the row measured edge by edge.
-#[inline(always)]
-fn row_len(ends: &[[u32; 2]]) -> usize {
-    let [i, j0] = ends[0];
-    let in_row = |(e, &[a, b]): (usize, &[u32; 2])| a == i && b.wrapping_sub(j0) as usize == e;
-    let head = &ends[..ends.len().min(BLOCK)];
-    if head.iter().enumerate().fold(true, |all, edge| all & in_row(edge)) {
-        head.len()
-    } else {
-        head.iter().enumerate().take_while(|&edge| in_row(edge)).count()
-    }
-}
 
 /// [`scatter`] for a row: edges `(i, j0 + e)`. The second ends are distinct and none is
 /// `i` (no self loops), so adding `f_e` to each `sums[j0 + e]` in one vector loop and
