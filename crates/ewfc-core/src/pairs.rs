@@ -6,7 +6,7 @@
 //! `s` lie in the same or in adjacent cells, so comparing each point with the points of
 //! its 3 x 3 block of cells finds every such pair. Cells are hashed into `2N` buckets
 //! (a counting sort, no allocation after construction); a bucket shared by unrelated
-//! cells only adds comparisons, never misses a pair.
+//! cells only adds a check of each point's own cell, never misses a pair.
 
 /// Reusable buffers of the search.
 #[derive(Debug, Clone)]
@@ -74,25 +74,19 @@ impl PairGrid {
     }
 
     /// Calls `visit(d, i, j)` once for every pair `i < j` of `z` closer than `s`
-    /// (`s > 0`), in an order fixed by the points alone (increasing `i`, then by bucket).
+    /// (`s > 0`), in an order fixed by the points alone (increasing `i`, then the 3 x 3
+    /// neighbour cells in a fixed order). A bucket may hold points of other cells whose
+    /// hash collides; only the points of the cell being visited are compared, so each
+    /// point is met once without sorting or deduplicating the nine buckets.
     pub(crate) fn each_pair_below(&mut self, z: &[[f64; 2]], s: f64, mut visit: impl FnMut(f64, usize, usize)) {
         self.index(z, s);
         for i in 0..z.len() {
             let (cx, cy) = self.cell[i];
-            // The 3 x 3 block's buckets, each once: cells sharing a bucket would
-            // otherwise list its points twice.
-            let mut buckets = [0usize; 9];
-            for (slot, (dx, dy)) in buckets.iter_mut().zip((-1..=1).flat_map(|dx| (-1..=1).map(move |dy| (dx, dy)))) {
-                *slot = self.hash((cx + dx, cy + dy));
-            }
-            buckets.sort_unstable();
-            for (k, &b) in buckets.iter().enumerate() {
-                if k > 0 && buckets[k - 1] == b {
-                    continue;
-                }
+            for c in (-1..=1).flat_map(|dx| (-1..=1).map(move |dy| (cx + dx, cy + dy))) {
+                let b = self.hash(c);
                 for &j in &self.order[self.start[b] as usize..self.start[b + 1] as usize] {
                     let j = j as usize;
-                    if j <= i {
+                    if j <= i || self.cell[j] != c {
                         continue;
                     }
                     let (ex, ey) = (z[i][0] - z[j][0], z[i][1] - z[j][1]);
