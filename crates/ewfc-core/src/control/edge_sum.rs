@@ -45,14 +45,12 @@ pub fn chunk_count(n: usize, m: usize) -> usize {
 /// it, so that the loop has no scalar remainder (one AVX2 vector of `f64`).
 const LANE_GROUP: usize = 4;
 
-/// One thread's work space for a block: the edges' differences, `1/k` and `α` gathered
-/// and padded, then their distances, weights and cap flags.
+/// One thread's work space for a block: the edges' differences gathered and padded,
+/// then their distances, weights and cap flags.
 #[derive(Debug, Clone)]
 pub(super) struct Lanes {
     dx: [f64; BLOCK],
     dy: [f64; BLOCK],
-    inv_k: [f64; BLOCK],
-    alpha: [f64; BLOCK],
     d: [f64; BLOCK],
     w: [f64; BLOCK],
     clamped: [u64; BLOCK],
@@ -63,8 +61,6 @@ impl Default for Lanes {
         Lanes {
             dx: [0.0; BLOCK],
             dy: [0.0; BLOCK],
-            inv_k: [0.0; BLOCK],
-            alpha: [0.0; BLOCK],
             d: [0.0; BLOCK],
             w: [0.0; BLOCK],
             clamped: [0; BLOCK],
@@ -74,13 +70,14 @@ impl Default for Lanes {
 
 impl Lanes {
     /// Distances, weights (eq. 12) and cap flags of the first `groups * LANE_GROUP`
-    /// lanes, in groups of [`LANE_GROUP`] independent lanes.
+    /// lanes, in groups of [`LANE_GROUP`] independent lanes, with the block's `1/k` and
+    /// `α` in lane layout.
     #[inline(always)]
-    fn weigh(&mut self, groups: usize, delta: f64) {
+    fn weigh(&mut self, groups: usize, inv_k: &[f64], alpha: &[f64], delta: f64) {
         for g in 0..groups {
             let lanes = g * LANE_GROUP..(g + 1) * LANE_GROUP;
             let (dx, dy) = (&self.dx[lanes.clone()], &self.dy[lanes.clone()]);
-            let (inv_k, alpha) = (&self.inv_k[lanes.clone()], &self.alpha[lanes.clone()]);
+            let (inv_k, alpha) = (&inv_k[lanes.clone()], &alpha[lanes.clone()]);
             let (d, w, clamped) = (&mut self.d[lanes.clone()], &mut self.w[lanes.clone()], &mut self.clamped[lanes]);
             for l in 0..LANE_GROUP {
                 d[l] = (dx[l] * dx[l] + dy[l] * dy[l]).sqrt();
@@ -92,28 +89,32 @@ impl Lanes {
     }
 }
 
-/// A run of consecutive edges: their ends, `1/k` (so that a weight takes one division),
-/// `α`, and how the run is cut into blocks.
+/// A run of consecutive edges: their ends, how they are cut into blocks, and the `1/k`
+/// (so that a weight takes one division) and `α` of all edges in lane layout.
 #[derive(Debug, Clone, Copy)]
 struct Run<'a> {
     ends: &'a [[u32; 2]],
+    blocks: &'a [Block],
     inv_k: &'a [f64],
     alpha: &'a [f64],
-    blocks: &'a [Block],
 }
 
-/// `len` edges of a run from its edge `start`, and whether they are a row (see
-/// [`sum_run_lanes`]). Blocks depend on the edge list only, so they are cut once.
+/// `len` edges of a run from its edge `start`, whether they are a row (see
+/// [`sum_run_lanes`]), and where their `1/k` and `α` begin in lane layout: each block's
+/// values padded to whole groups of [`LANE_GROUP`] lanes (`1/k = 1`, `α = 0` in the
+/// padding, so that a padding lane is finite and weighs nothing). Blocks depend on the
+/// edge list only, so they are cut once.
 #[derive(Debug, Clone, Copy)]
 struct Block {
     start: usize,
     len: usize,
     row: bool,
+    lane: usize,
 }
 
-/// The blocks of a run with edges `ends`: rows of at least [`MIN_ROW`] edges (up to
-/// [`BLOCK`]), and [`BLOCK`] edges at a time elsewhere.
-fn cut_blocks(ends: &[[u32; 2]]) -> Vec<Block> {
+/// The blocks of a run with edges `ends` whose lanes begin at `lane`: rows of at least
+/// [`MIN_ROW`] edges (up to [`BLOCK`]), and [`BLOCK`] edges at a time elsewhere.
+fn cut_blocks(ends: &[[u32; 2]], mut lane: usize) -> Vec<Block> {
     let mut blocks = Vec::with_capacity(ends.len().div_ceil(MIN_ROW));
     let mut start = 0;
     while start < ends.len() {
@@ -121,10 +122,25 @@ fn cut_blocks(ends: &[[u32; 2]]) -> Vec<Block> {
         let [i, j0] = rest[0];
         let row = rest.iter().take(BLOCK).enumerate().take_while(|&(e, &[a, b])| a == i && b.wrapping_sub(j0) as usize == e).count();
         let len = if row >= MIN_ROW { row } else { rest.len().min(BLOCK) };
-        blocks.push(Block { start, len, row: row >= MIN_ROW });
+        blocks.push(Block { start, len, row: row >= MIN_ROW, lane });
         start += len;
+        lane += len.next_multiple_of(LANE_GROUP);
     }
     blocks
+}
+
+/// `values` (one per edge, in edge order) in the lane layout of `blocks` (see [`Block`]),
+/// `pad` in the padding lanes.
+fn lane_layout(blocks: &[Vec<Block>], chunk: usize, values: &[f64], pad: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(values.len() + LANE_GROUP * blocks.iter().map(Vec::len).sum::<usize>());
+    for (c, run) in blocks.iter().enumerate() {
+        for block in run {
+            let first = c * chunk + block.start;
+            out.extend_from_slice(&values[first..first + block.len]);
+            out.resize(block.lane + block.len.next_multiple_of(LANE_GROUP), pad);
+        }
+    }
+    out
 }
 
 /// Where a run's results go: its weights, optionally its distances, and the sums of
@@ -161,12 +177,22 @@ impl EdgeSum {
         let chunks = chunk_count(n, m);
         let chunk = m.div_ceil(chunks).max(1);
         let ends: Vec<[u32; 2]> = edges.iter().map(|&(i, j)| [i as u32, j as u32]).collect();
+        let mut lane = 0;
+        let blocks: Vec<Vec<Block>> = ends
+            .chunks(chunk)
+            .map(|run| {
+                let blocks = cut_blocks(run, lane);
+                lane = blocks.last().map_or(lane, |b| b.lane + b.len.next_multiple_of(LANE_GROUP));
+                blocks
+            })
+            .collect();
+        let inv_k: Vec<f64> = gains.iter().map(|k| 1.0 / k).collect();
         EdgeSum {
             n,
-            blocks: ends.chunks(chunk).map(cut_blocks).collect(),
+            inv_k: lane_layout(&blocks, chunk, &inv_k, 1.0),
+            alpha: lane_layout(&blocks, chunk, alpha, 0.0),
+            blocks,
             ends,
-            inv_k: gains.iter().map(|k| 1.0 / k).collect(),
-            alpha: alpha.to_vec(),
             delta,
             chunk,
             chunks,
@@ -195,21 +221,15 @@ impl EdgeSum {
         let EdgeSum { n, ends, inv_k, alpha, delta, chunk, chunks, partials, blocks, lanes } = self;
         let (n, chunk, delta) = (*n, *chunk, *delta);
         if *chunks == 1 {
-            let run = Run { ends, inv_k, alpha, blocks: blocks.first().map_or(&[], Vec::as_slice) };
+            let run = Run { ends, blocks: blocks.first().map_or(&[], Vec::as_slice), inv_k, alpha };
             return sum_run(run, z, delta, Sink { weights, distances, sums: u }, lanes);
         }
         let mut distance_parts = distances.map(|d| d.chunks_mut(chunk));
         let mut jobs: Vec<(Run, Sink)> = Vec::with_capacity(*chunks);
-        for (((((ends, inv_k), alpha), blocks), weights), sums) in ends
-            .chunks(chunk)
-            .zip(inv_k.chunks(chunk))
-            .zip(alpha.chunks(chunk))
-            .zip(blocks.iter())
-            .zip(weights.chunks_mut(chunk))
-            .zip(partials.chunks_mut(n))
-        {
+        let (inv_k, alpha) = (&inv_k[..], &alpha[..]);
+        for (((ends, blocks), weights), sums) in ends.chunks(chunk).zip(blocks.iter()).zip(weights.chunks_mut(chunk)).zip(partials.chunks_mut(n)) {
             let distances = distance_parts.as_mut().and_then(|parts| parts.next());
-            jobs.push((Run { ends, inv_k, alpha, blocks }, Sink { weights, distances, sums }));
+            jobs.push((Run { ends, blocks, inv_k, alpha }, Sink { weights, distances, sums }));
         }
         let threads = threads.clamp(1, jobs.len());
         let per_thread = jobs.len().div_ceil(threads);
@@ -275,11 +295,11 @@ fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut L
     let Sink { weights, mut distances, sums } = sink;
     sums.fill([0.0; 2]);
     let mut clamped = 0;
-    for &Block { start, len, row } in run.blocks {
+    for &Block { start, len, row, lane } in run.blocks {
         let (ends, edges) = (&run.ends[start..start + len], start..start + len);
-        let (inv_k, alpha) = (&run.inv_k[edges.clone()], &run.alpha[edges.clone()]);
-        lanes.inv_k[..len].copy_from_slice(inv_k);
-        lanes.alpha[..len].copy_from_slice(alpha);
+        let groups = len.div_ceil(LANE_GROUP);
+        let lanes_of = lane..lane + groups * LANE_GROUP;
+        let (inv_k, alpha) = (&run.inv_k[lanes_of.clone()], &run.alpha[lanes_of]);
         let (dx, dy) = (&mut lanes.dx[..len], &mut lanes.dy[..len]);
         let [i, j0] = ends[0].map(|r| r as usize);
         if row {
@@ -294,11 +314,10 @@ fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut L
             }
         }
         // Padding lanes: a finite, harmless edge (unit distance, α = 0), never read back.
-        let groups = len.div_ceil(LANE_GROUP);
         for e in len..groups * LANE_GROUP {
-            (lanes.dx[e], lanes.dy[e], lanes.inv_k[e], lanes.alpha[e]) = (1.0, 0.0, 1.0, 0.0);
+            (lanes.dx[e], lanes.dy[e]) = (1.0, 0.0);
         }
-        lanes.weigh(groups, delta);
+        lanes.weigh(groups, inv_k, alpha, delta);
         clamped += lanes.clamped[..len].iter().sum::<u64>() as usize;
         weights[edges.clone()].copy_from_slice(&lanes.w[..len]);
         if let Some(out) = distances.as_deref_mut() {
