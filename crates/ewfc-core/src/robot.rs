@@ -83,13 +83,15 @@ impl RobotParams {
     /// A NaN passes through unchanged, so that callers can detect it.
     #[inline]
     pub fn saturate(&self, v: f64, w: f64) -> Wheel {
-        let over = v.abs() > self.v_max || w.abs() > self.w_max;
+        let over = (v.abs() > self.v_max) | (w.abs() > self.w_max);
         match self.saturation {
             Saturation::Off => Wheel { v, w, saturated: false },
-            _ if !over => Wheel { v, w, saturated: false },
+            // Clamping a value within its limit leaves it as it is, so clip needs no
+            // branch on `over` (which the CPU would mispredict in the transient).
             Saturation::Clip => {
-                Wheel { v: v.clamp(-self.v_max, self.v_max), w: w.clamp(-self.w_max, self.w_max), saturated: true }
+                Wheel { v: v.clamp(-self.v_max, self.v_max), w: w.clamp(-self.w_max, self.w_max), saturated: over }
             }
+            Saturation::Scale if !over => Wheel { v, w, saturated: false },
             Saturation::Scale => {
                 let s = (self.v_max / v.abs()).min(self.w_max / w.abs());
                 // `s * v` can exceed the limit by an ulp; the clamp only removes that.
