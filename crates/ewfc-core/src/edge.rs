@@ -1,15 +1,13 @@
 //! The edge law: the csch² edge weight (eq. 12), the equilibrium distance of an edge
 //! (eqs. 13/16) and its exact inverse.
 //!
-//! With `s = sqrt(k)` and `t = sqrt(k + 1)`, `acsch(sqrt k) = asinh(1/s) = ln(u)` with
-//! `u = (1 + t)/s = 1 + z` and `z = (1 + s + t) / (s (s + t))` (from
-//! `asinh x = log1p(x + x² / (1 + sqrt(1 + x²)))` at `x = 1/s`). Below
-//! [`LN_FORM_BELOW`], `ln(u)` is at least 1 and `ln((1 + t)/s)` is accurate as it stands;
-//! above, `u` approaches 1 and `log1p(z)` is evaluated as `ln(u) · z / (u - 1)` with
-//! `u = 1 + z` rounded (Goldberg's correction: the quotient cancels the rounding of `u`).
-//! Both branches avoid the `hypot` inside `f64::asinh` and the slower `log1p` of libm, and
-//! stay within a few ulp over `k` in `[1e-8, 1e8]` (checked against mpmath in
-//! `tests/test_edge_law.py`); timings are in `BENCHMARKS.md`.
+//! With `t = sqrt(k + 1)`, `acsch(sqrt k) = asinh(1/sqrt k) = ln((1 + t)/sqrt k)
+//! = ln(u²)/2`, where `u² = (1 + t)²/k = (2(1 + t) + k)/k`. [`ln_of_ratio`] takes the
+//! logarithm of that quotient without forming it, nor rounding its numerator: one square
+//! root and one division per d(k), no libm call, no branch. So the same code runs for
+//! one gain and in SIMD lanes for many (MMDE evaluates all the gains of a trial
+//! together), with the same bits either way. Within 3 ulp of mpmath over `k` in
+//! `[1e-8, 1e8]` (`tests/test_edge_law.py` allows 4).
 
 use crate::error::{require_positive, Error, Result};
 
@@ -23,33 +21,76 @@ use crate::error::{require_positive, Error, Result};
 /// `1e-4 · sqrt(k)` m = 0.1 mm before the barrier.
 pub const REPULSION_CAP: f64 = 1.0e8;
 
-/// Gains below which [`acsch_sqrt`] takes `ln((1 + t)/s)` directly: there `u > 3` and
-/// `ln u > 1`, so the rounding of `u` costs at most about one ulp of the result.
-pub const LN_FORM_BELOW: f64 = 0.5;
+/// Taylor coefficients `1/(2n + 1)`, `n = 1..=10`, of `atanh(s)/s = 1 + Σ s^(2n)/(2n + 1)`.
+/// [`ln_of_ratio`] takes `|s| <= 0.2` (`s² <= 0.04`), where the first term left out,
+/// `s^22/23`, is below 0.1 ulp of the sum.
+const ATANH_TAYLOR: [f64; 10] = [1.0 / 3.0, 1.0 / 5.0, 1.0 / 7.0, 1.0 / 9.0, 1.0 / 11.0, 1.0 / 13.0, 1.0 / 15.0, 1.0 / 17.0, 1.0 / 19.0, 1.0 / 21.0];
 
-/// `asinh(1/sqrt(k))` for `k > 0`, in the two cancellation-free forms above.
-#[inline]
-pub fn acsch_sqrt(k: f64) -> f64 {
-    let s = k.sqrt();
-    let t = (k + 1.0).sqrt();
-    if k < LN_FORM_BELOW {
-        return ((1.0 + t) / s).ln();
-    }
-    let z = (1.0 + s + t) / (s * (s + t));
-    let u = 1.0 + z;
-    if u == 1.0 {
-        z
+/// `ln((p + r)/q)`, branch-free and without rounding `p + r` or the quotient: within
+/// 2 ulp for exact `p`, `r`, `q` (`ln(x)` is `ln_of_ratio(x, 0, 1)`). The sum
+/// `a = p + r` and `q` must be finite normal positive numbers (at least
+/// `f64::MIN_POSITIVE`), `a` below `f64::MAX / 2`. A zero, negative, subnormal or NaN `a`
+/// or `q` gives NaN, and so does an infinite or larger `a`; an infinite `q` gives a
+/// meaningless number.
+///
+/// Range reduction: `(p + r)/q = 2^e m` with `e` the nearest integer to the difference
+/// of the bit patterns of `a = p + r` (rounded, only to pick `e`) and `q` read as fixed
+/// point numbers. That difference is within 0.0861 of `log2(a/q)` (the bit pattern of
+/// `2^E (1 + f)` reads `E + f`, and `0 <= log2(1 + f) - f < 0.0861`), so `m` lies in
+/// `[0.666, 1.502]`. With `b = 2^e q` (exact), `ln m = 2 atanh(s)` for
+/// `s = (m - 1)/(m + 1) = (p + (r - b))/(p + (r + b))`, `|s| <= 0.2`. Its numerator is
+/// exact when `r - b` is (`r = 0`, or `r = q` and `e` is 0 or 1) by Sterbenz's lemma, so
+/// `s` carries about one rounding and `ln m = 2s (1 + s² P(s²))` with the
+/// [`ATANH_TAYLOR`] series (Estrin's scheme, for a short dependency chain). Finally
+/// `e ln 2` is added in two parts, [`LN2_HI`] exactly and [`LN2_LO`] with the small terms.
+#[inline(always)]
+pub(crate) fn ln_of_ratio(p: f64, r: f64, q: f64) -> f64 {
+    let a = p + r;
+    let e = ((a.to_bits() as i64).wrapping_sub(q.to_bits() as i64) + (1 << 51)) >> 52;
+    let b = f64::from_bits(q.to_bits().wrapping_add((e as u64) << 52));
+    let s = (p + (r - b)) / (p + (r + b));
+    let w = s * s;
+    let c = ATANH_TAYLOR;
+    let (w2, w4) = (w * w, (w * w) * (w * w));
+    let pair = |i: usize| c[i] + c[i + 1] * w;
+    let series = (pair(0) + pair(2) * w2) + (pair(4) + pair(6) * w2) * w4 + pair(8) * (w4 * w4);
+    let two_s = s + s;
+    // e as an f64, exactly: its two's complement in the low bits of ROUND_SHIFTER.
+    let e_f = f64::from_bits(ROUND_SHIFTER.to_bits().wrapping_add(e as u64)) - ROUND_SHIFTER;
+    let ln = e_f * LN2_HI + (two_s + (two_s * (w * series) + e_f * LN2_LO));
+    if a >= f64::MIN_POSITIVE && q >= f64::MIN_POSITIVE {
+        ln
     } else {
-        u.ln() * (z / (u - 1.0))
+        f64::NAN
     }
+}
+
+/// `ln(u²) = 2 acsch(sqrt k)` for `k > 0`, with `u² = (2(1 + t) + k)/k`, `t = sqrt(k + 1)`,
+/// by [`ln_of_ratio`] (the module docs say why). For large `k` the reduced exponent is 0
+/// and `s = (1 + t)/(1 + t + k)` is formed without cancellation; where it is 1,
+/// `r - b = -k` is exact. NaN for `k <= 0`, for a subnormal or NaN `k`, and for `k = ∞`.
+#[inline(always)]
+fn ln_u2(k: f64) -> f64 {
+    let t = (k + 1.0).sqrt();
+    ln_of_ratio(2.0 * (1.0 + t), k, k)
+}
+
+/// `acsch(sqrt k) = asinh(1/sqrt k)` for `k > 0`: half of [`ln_u2`] (see there for other
+/// `k`).
+#[inline(always)]
+pub fn acsch_sqrt(k: f64) -> f64 {
+    0.5 * ln_u2(k)
 }
 
 /// Equilibrium distance of an edge with gain `k` (eqs. 13/16):
 /// `d(k) = δ + k acsch(sqrt k)`. Strictly increasing and concave in `k`, from `δ` at
-/// `k → 0` to about `δ + sqrt(k)` for large `k`. The caller guarantees `k > 0`.
-#[inline]
+/// `k → 0` to about `δ + sqrt(k)` for large `k`. The caller guarantees `k > 0` (see
+/// [`acsch_sqrt`] for other values).
+#[inline(always)]
 pub fn equilibrium_distance(k: f64, delta: f64) -> f64 {
-    delta + k * acsch_sqrt(k)
+    // (k/2) ln(u²) has the bits of k acsch(sqrt k): both halvings are exact; `k/2` is
+    // formed beside the logarithm rather than after it.
+    delta + (0.5 * k) * ln_u2(k)
 }
 
 /// Derivative `d'(k) = acsch(sqrt k) - 1 / (2 sqrt(k + 1))` of [`equilibrium_distance`].
@@ -169,8 +210,9 @@ pub struct Weight {
     pub clamped: bool,
 }
 
-/// High and low parts of ln 2 for the range reduction of [`exp_with_1m`] (fdlibm's
-/// split: the high part has 32 significant bits, so `n · LN2_HI` is exact for `|n| < 2^21`).
+/// High and low parts of ln 2 for the range reductions of [`exp_with_1m`] and
+/// [`ln_of_ratio`] (fdlibm's split: the high part has 32 significant bits, so
+/// `n · LN2_HI` is exact for `|n| < 2^21`).
 const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
 
@@ -273,6 +315,46 @@ mod tests {
             let k = 10f64.powf(p as f64 / 10.0);
             let (a, b) = (equilibrium_distance(k, 0.1), d_reference(k, 0.1));
             assert!((a - b).abs() <= 8.0 * f64::EPSILON * b, "k={k}: {a} vs {b}");
+        }
+    }
+
+    /// Distance of `a` from `b` in units of `b`'s last place.
+    fn ulps(a: f64, b: f64) -> f64 {
+        (a - b).abs() / (f64::EPSILON * b.abs())
+    }
+
+    #[test]
+    fn ln_matches_std_over_the_normal_range() {
+        let ln = |x: f64| ln_of_ratio(x, 0.0, 1.0);
+        // Sweep every decade of the normal range, and the neighbourhood of 1 where the
+        // result is small and the reduced exponent changes.
+        let mut x = f64::MIN_POSITIVE;
+        while x < 1e307 {
+            assert!(ulps(ln(x), x.ln()) <= 2.0, "x={x:e}: {} vs {}", ln(x), x.ln());
+            x *= 1.0137;
+        }
+        for i in 1..=4000 {
+            let x = 1.0 + (i as f64 - 2000.0) * 1e-4;
+            assert!(ulps(ln(x), x.ln()) <= 2.0 || x == 1.0, "x={x}: {} vs {}", ln(x), x.ln());
+        }
+        for &x in &[1.0, 2.0, 0.5, std::f64::consts::SQRT_2, 0.666, 1.502, f64::MAX / 4.0, f64::MIN_POSITIVE] {
+            assert!(ulps(ln(x), x.ln()) <= 2.0 || x == 1.0, "x={x:e}");
+        }
+        assert_eq!(ln(1.0), 0.0);
+        // ln((p + q)/q) = log1p(p/q) without rounding the sum or the quotient, as d(k) uses it.
+        for &(p, q) in &[(1e-20, 1.0), (3e-9, 7.0), (0.3, 1e8), (2.0, 3e-300), (1.0, 1.0)] {
+            assert!(ulps(ln_of_ratio(p, q, q), (p / q).ln_1p()) <= 2.0, "p={p:e} q={q:e}");
+        }
+    }
+
+    #[test]
+    fn ln_and_acsch_give_nan_outside_their_domain() {
+        for &x in &[0.0, -1.0, -0.0, f64::NAN, 1e-310] {
+            assert!(ln_of_ratio(x, 0.0, 1.0).is_nan() && ln_of_ratio(1.0, 0.0, x).is_nan(), "x={x:e}");
+        }
+        assert!(ln_of_ratio(f64::INFINITY, 0.0, 1.0).is_nan() && ln_of_ratio(f64::MAX, 0.0, 1.0).is_nan());
+        for &k in &[0.0, -0.5, -2.0, f64::NAN, 1e-310, f64::INFINITY] {
+            assert!(acsch_sqrt(k).is_nan() && equilibrium_distance(k, 0.15).is_nan(), "k={k:e}");
         }
     }
 
