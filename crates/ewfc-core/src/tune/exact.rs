@@ -2,7 +2,7 @@
 //! `d(k) = d*` (eq. 16), so the optimum is found edge by edge with
 //! [`crate::edge::gain_for_distance`].
 
-use super::objective::edge_error2;
+use super::objective::{edge_error2, scaled_sum};
 use super::{Method, Termination, TuneResult};
 use crate::edge::{gain_for_distance, gains_for_gaps, LANES};
 use crate::error::{Error, Result};
@@ -48,7 +48,7 @@ pub fn tune_exact(formation: &Formation) -> Result<TuneResult> {
         sum_error2 += edge_error2(d_star, delta, ke);
         k.push(ke);
     }
-    let f_best = sum_error2 / desired.len() as f64;
+    let f_best = scaled_sum(sum_error2, desired.len());
     Ok(TuneResult {
         k,
         edges: edges.to_vec(),

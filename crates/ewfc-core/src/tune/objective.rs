@@ -5,17 +5,34 @@ use crate::error::{Error, Result};
 use crate::formation::Formation;
 
 /// Squared error `(d* - d(k))²` of one edge, the summand of eq. (18).
-#[inline]
+#[inline(always)]
 pub(crate) fn edge_error2(d_star: f64, delta: f64, k: f64) -> f64 {
     let e = d_star - equilibrium_distance(k, delta);
     e * e
 }
 
-/// Mean of already computed squared errors, summed in edge order so that cached and
-/// fresh evaluations give the same bits.
+/// [`edge_error2`] for `N` edges at once (same bits as one by one): a loop over `N`
+/// independent lanes, which the compiler turns into SIMD instructions.
+#[inline(always)]
+pub(crate) fn edge_errors2_lanes<const N: usize>(d_star: &[f64; N], delta: f64, k: &[f64; N]) -> [f64; N] {
+    let mut lanes = [0.0; N];
+    for l in 0..N {
+        lanes[l] = edge_error2(d_star[l], delta, k[l]);
+    }
+    lanes
+}
+
+/// `(1/M) Σ` of eq. (18) over already computed squared errors, summed in edge order.
+/// MMDE's fitness and exact tuning sum the same way, with the same bits.
 #[inline]
 pub(crate) fn mean(errors2: &[f64]) -> f64 {
-    errors2.iter().sum::<f64>() / errors2.len() as f64
+    scaled_sum(errors2.iter().sum(), errors2.len())
+}
+
+/// `(1/M) sum`, the last step of [`mean`].
+#[inline(always)]
+pub(crate) fn scaled_sum(sum: f64, m: usize) -> f64 {
+    sum * (1.0 / m as f64)
 }
 
 /// Eq. (18) for gains `k`, one per edge of `formation`, each finite and `> 0` (eq. 19).
