@@ -2,7 +2,7 @@
 //! (eqs. 13/16) and its exact inverse.
 //!
 //! With `t = sqrt(k + 1)`, `acsch(sqrt k) = asinh(1/sqrt k) = ln((1 + t)/sqrt k)
-//! = ln(u²)/2`, where `u² = (1 + t)²/k = (2(1 + t) + k)/k`. [`ln_of_ratio`] takes the
+//! = ln(u²)/2`, where `u² = (1 + t)²/k = (2(1 + t) + k)/k`. `ln_of_ratio` takes the
 //! logarithm of that quotient without forming it, nor rounding its numerator: one square
 //! root and one division per d(k), no libm call, no branch. So the same code runs for
 //! one gain and in SIMD lanes for many (MMDE evaluates all the gains of a trial
@@ -75,8 +75,8 @@ fn ln_u2(k: f64) -> f64 {
     ln_of_ratio(2.0 * (1.0 + t), k, k)
 }
 
-/// `acsch(sqrt k) = asinh(1/sqrt k)` for `k > 0`: half of [`ln_u2`] (see there for other
-/// `k`).
+/// `acsch(sqrt k) = asinh(1/sqrt k)` for `k > 0`: half of `ln(u²)` as computed by
+/// `ln_u2`. NaN for `k <= 0`, for a subnormal or NaN `k`, and for `k = ∞`.
 #[inline(always)]
 pub fn acsch_sqrt(k: f64) -> f64 {
     0.5 * ln_u2(k)

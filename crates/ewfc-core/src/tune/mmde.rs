@@ -10,11 +10,11 @@
 //! How the loop is made fast without changing the algorithm:
 //! - The random draws of a trial (`r1, r2, r3`, the forced index and the coin flips of
 //!   eq. 21) come from one 64-bit draw ([`Rng::below_each_and_flips`]): the indices
-//!   exactly uniform and distinct with no rejection loop ([`distinct_others`]), the flips
+//!   exactly uniform and distinct with no rejection loop (`distinct_others`), the flips
 //!   exact for the paper's `C_R = 0.5` (one bit each, [`Coin`]).
-//! - A trial is built a group of [`LANES`] components at a time with branch-free picks,
+//! - A trial is built a group of 8 components at a time with branch-free picks,
 //!   and its fitness (eq. 18) evaluates every component's d(k) in SIMD lanes
-//!   ([`Kernel`]); an inherited component gets the bits of its parent's error, so no
+//!   (`Kernel`); an inherited component gets the bits of its parent's error, so no
 //!   errors are cached.
 //! - Selection is a masked copy; no branch waits for the outcome of a trial.
 //! - On x86-64 CPUs with AVX-512F the whole run is compiled for them (selected at run
