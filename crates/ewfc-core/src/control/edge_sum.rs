@@ -6,7 +6,7 @@
 //! edges, a number that depends only on N and M. Within a chunk, each edge's term
 //! `f_e = w_e (z_i - z_j)` is scattered serially in edge order into the chunk's own sums
 //! (`p_i -= f_e`, `p_j += f_e`); then `u_r` is the chunk sums of robot `r` added in chunk
-//! order. Threads take whole chunks. A graph of fewer than [`PARALLEL_MIN_EDGES`] edges
+//! order. Threads take whole chunks, each the next one free. A graph of fewer than [`PARALLEL_MIN_EDGES`] edges
 //! is one chunk, and its sums are exactly those of a serial scatter over the edges.
 //!
 //! **Lanes.** A chunk is taken in blocks of [`BLOCK`] edges, each in three loops: gather
@@ -20,6 +20,7 @@
 //! included, so both builds give the same bits.
 
 use crate::edge::weight_inv_k;
+use std::sync::{Mutex, PoisonError};
 
 /// Edges per reduction chunk, about: a chunk's data stays in L2 while it is summed.
 pub const CHUNK_EDGES: usize = 16_384;
@@ -70,23 +71,30 @@ impl Default for Lanes {
 
 impl Lanes {
     /// Distances, weights (eq. 12) and cap flags of the first `groups * LANE_GROUP`
-    /// lanes, in groups of [`LANE_GROUP`] independent lanes, with the block's `1/k` and
-    /// `α` in lane layout.
+    /// lanes, in groups of [`LANE_GROUP`] independent lanes, with the block's `1/k` in
+    /// lane layout and `alpha(lane)`.
     #[inline(always)]
-    fn weigh(&mut self, groups: usize, inv_k: &[f64], alpha: &[f64], delta: f64) {
+    fn weigh(&mut self, groups: usize, inv_k: &[f64], alpha: impl Fn(usize) -> f64, delta: f64) {
         for g in 0..groups {
             let lanes = g * LANE_GROUP..(g + 1) * LANE_GROUP;
-            let (dx, dy) = (&self.dx[lanes.clone()], &self.dy[lanes.clone()]);
-            let (inv_k, alpha) = (&inv_k[lanes.clone()], &alpha[lanes.clone()]);
+            let (dx, dy, inv_k) = (&self.dx[lanes.clone()], &self.dy[lanes.clone()], &inv_k[lanes.clone()]);
             let (d, w, clamped) = (&mut self.d[lanes.clone()], &mut self.w[lanes.clone()], &mut self.clamped[lanes]);
             for l in 0..LANE_GROUP {
                 d[l] = (dx[l] * dx[l] + dy[l] * dy[l]).sqrt();
-                let weight = weight_inv_k(d[l], inv_k[l], alpha[l], delta);
+                let weight = weight_inv_k(d[l], inv_k[l], alpha(g * LANE_GROUP + l), delta);
                 w[l] = weight.value;
                 clamped[l] = u64::from(weight.clamped);
             }
         }
     }
+}
+
+/// The `α` of the edges: one for all (the usual case, which saves reading 8 bytes an
+/// edge at every step), or one per edge in lane layout (see [`Block`]).
+#[derive(Debug, Clone, Copy)]
+enum Alphas<T> {
+    Uniform(f64),
+    PerEdge(T),
 }
 
 /// A run of consecutive edges: their ends, how they are cut into blocks, and the `1/k`
@@ -96,7 +104,7 @@ struct Run<'a> {
     ends: &'a [[u32; 2]],
     blocks: &'a [Block],
     inv_k: &'a [f64],
-    alpha: &'a [f64],
+    alpha: Alphas<&'a [f64]>,
 }
 
 /// `len` edges of a run from its edge `start`, whether they are a row (see
@@ -157,7 +165,7 @@ pub(super) struct EdgeSum {
     n: usize,
     ends: Vec<[u32; 2]>,
     inv_k: Vec<f64>,
-    alpha: Vec<f64>,
+    alpha: Alphas<Vec<f64>>,
     delta: f64,
     /// Edges per chunk (the last may have fewer).
     chunk: usize,
@@ -190,7 +198,10 @@ impl EdgeSum {
         EdgeSum {
             n,
             inv_k: lane_layout(&blocks, chunk, &inv_k, 1.0),
-            alpha: lane_layout(&blocks, chunk, alpha, 0.0),
+            alpha: match alpha.first() {
+                Some(&a) if alpha.iter().all(|&b| b == a) => Alphas::Uniform(a),
+                _ => Alphas::PerEdge(lane_layout(&blocks, chunk, alpha, 0.0)),
+            },
             blocks,
             ends,
             delta,
@@ -220,37 +231,42 @@ impl EdgeSum {
     ) -> usize {
         let EdgeSum { n, ends, inv_k, alpha, delta, chunk, chunks, partials, blocks, lanes } = self;
         let (n, chunk, delta) = (*n, *chunk, *delta);
+        let alpha = match alpha {
+            Alphas::Uniform(a) => Alphas::Uniform(*a),
+            Alphas::PerEdge(values) => Alphas::PerEdge(&values[..]),
+        };
         if *chunks == 1 {
             let run = Run { ends, blocks: blocks.first().map_or(&[], Vec::as_slice), inv_k, alpha };
             return sum_run(run, z, delta, Sink { weights, distances, sums: u }, lanes);
         }
         let mut distance_parts = distances.map(|d| d.chunks_mut(chunk));
         let mut jobs: Vec<(Run, Sink)> = Vec::with_capacity(*chunks);
-        let (inv_k, alpha) = (&inv_k[..], &alpha[..]);
+        let inv_k = &inv_k[..];
         for (((ends, blocks), weights), sums) in ends.chunks(chunk).zip(blocks.iter()).zip(weights.chunks_mut(chunk)).zip(partials.chunks_mut(n)) {
             let distances = distance_parts.as_mut().and_then(|parts| parts.next());
             jobs.push((Run { ends, blocks, inv_k, alpha }, Sink { weights, distances, sums }));
         }
         let threads = threads.clamp(1, jobs.len());
-        let per_thread = jobs.len().div_ceil(threads);
         let clamped = if threads == 1 {
             jobs.into_iter().map(|(run, sink)| sum_run(run, z, delta, sink, lanes)).sum()
         } else {
-            let mut jobs = jobs.into_iter();
-            let own: Vec<_> = jobs.by_ref().take(per_thread).collect();
-            let groups: Vec<Vec<_>> = (1..threads).map(|_| jobs.by_ref().take(per_thread).collect()).collect();
+            // Threads take the next chunk as they become free, so the caller's thread,
+            // which starts first, does more of them: which thread sums a chunk changes
+            // nothing, since every chunk has its own sums.
+            let queue = Mutex::new(jobs.into_iter());
+            let work = |lanes: &mut Lanes| {
+                let mut clamped = 0;
+                loop {
+                    // The guard goes at the end of this statement, before the chunk is summed.
+                    let next = queue.lock().unwrap_or_else(PoisonError::into_inner).next();
+                    let Some((run, sink)) = next else { return clamped };
+                    clamped += sum_run(run, z, delta, sink, lanes);
+                }
+            };
             std::thread::scope(|scope| {
-                let spawned: Vec<_> = groups
-                    .into_iter()
-                    .map(|group| {
-                        scope.spawn(move || {
-                            let mut lanes = Lanes::default();
-                            group.into_iter().map(|(run, sink)| sum_run(run, z, delta, sink, &mut lanes)).sum::<usize>()
-                        })
-                    })
-                    .collect();
-                let mine: usize = own.into_iter().map(|(run, sink)| sum_run(run, z, delta, sink, lanes)).sum();
-                // A panic in a worker is a bug; scope re-raises it on this thread.
+                let spawned: Vec<_> = (1..threads).map(|_| scope.spawn(|| work(&mut Lanes::default()))).collect();
+                let mine = work(lanes);
+                // A panic in a worker is a bug; it is re-raised on this thread.
                 mine + spawned.into_iter().map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))).sum::<usize>()
             })
         };
@@ -299,7 +315,7 @@ fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut L
         let (ends, edges) = (&run.ends[start..start + len], start..start + len);
         let groups = len.div_ceil(LANE_GROUP);
         let lanes_of = lane..lane + groups * LANE_GROUP;
-        let (inv_k, alpha) = (&run.inv_k[lanes_of.clone()], &run.alpha[lanes_of]);
+        let inv_k = &run.inv_k[lanes_of.clone()];
         let (dx, dy) = (&mut lanes.dx[..len], &mut lanes.dy[..len]);
         let [i, j0] = ends[0].map(|r| r as usize);
         if row {
@@ -317,7 +333,13 @@ fn sum_run_lanes(run: Run, z: &[[f64; 2]], delta: f64, sink: Sink, lanes: &mut L
         for e in len..groups * LANE_GROUP {
             (lanes.dx[e], lanes.dy[e]) = (1.0, 0.0);
         }
-        lanes.weigh(groups, inv_k, alpha, delta);
+        match run.alpha {
+            Alphas::Uniform(a) => lanes.weigh(groups, inv_k, |_| a, delta),
+            Alphas::PerEdge(values) => {
+                let alpha = &values[lanes_of];
+                lanes.weigh(groups, inv_k, |l| alpha[l], delta);
+            }
+        }
         clamped += lanes.clamped[..len].iter().sum::<u64>() as usize;
         weights[edges.clone()].copy_from_slice(&lanes.w[..len]);
         if let Some(out) = distances.as_deref_mut() {
