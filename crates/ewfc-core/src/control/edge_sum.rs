@@ -6,18 +6,22 @@
 //! edges, a number that depends only on N and M. Within a chunk, each edge's term
 //! `f_e = w_e (z_i - z_j)` is scattered serially in edge order into the chunk's own sums
 //! (`p_i -= f_e`, `p_j += f_e`); then `u_r` is the chunk sums of robot `r` added in chunk
-//! order. Threads take whole chunks, each the next one free. A graph of fewer than [`PARALLEL_MIN_EDGES`] edges
-//! is one chunk, and its sums are exactly those of a serial scatter over the edges.
+//! order. Threads take whole chunks, each the next one free. A graph of fewer than
+//! [`PARALLEL_MIN_EDGES`] edges is one chunk, and its sums are exactly those of a serial
+//! scatter over the edges.
 //!
-//! **Lanes.** A chunk is taken in blocks of [`BLOCK`] edges, each in three loops: gather
-//! `z_i - z_j`; distances and weights (eq. 12), branch-free over contiguous data so that
-//! they run in SIMD lanes; scatter. The loops are compiled a second time for AVX2 and
-//! picked at run time when the CPU has it: 4 lanes instead of the 2 of baseline x86-64.
-//! (An AVX-512 build was measured too: no faster on large graphs, where the divisions
-//! and square roots set the pace at the same rate per lane, and slower on small ones,
-//! where their longer latency is on the step's critical path.) Rust never contracts `a * b + c`
-//! into a fused multiply-add and every operation in the loops is IEEE-exact, `sqrt`
-//! included, so both builds give the same bits.
+//! **Lanes.** A chunk is cut once, at construction, into blocks of up to [`BLOCK`] edges
+//! (rows of a complete graph's list get blocks of their own, see [`sum_run_lanes`]),
+//! with `1/k` (and `α`, unless one value serves every edge) stored padded to whole groups
+//! of lanes. Each block takes three loops: gather `z_i - z_j`; distances and weights
+//! (eq. 12), branch-free over contiguous data so that they run in SIMD lanes; scatter.
+//! The loops are compiled a second time for AVX2 and picked at run time when the CPU
+//! has it: 4 lanes instead of the 2 of baseline x86-64. (An AVX-512 build was measured
+//! too: no faster on large graphs, where the divisions and square roots set the pace at
+//! the same rate per lane, and slower on small ones, where their longer latency is on
+//! the step's critical path.) Rust never contracts `a * b + c` into a fused multiply-add
+//! and every operation in the loops is IEEE-exact, `sqrt` included, so both builds give
+//! the same bits.
 
 use crate::edge::weight_inv_k;
 use std::sync::{Mutex, PoisonError};
@@ -25,7 +29,7 @@ use std::sync::{Mutex, PoisonError};
 /// Edges per reduction chunk, about: a chunk's data stays in L2 while it is summed.
 pub const CHUNK_EDGES: usize = 16_384;
 
-/// Most chunks a graph is cut into.
+/// Most chunks a graph is cut into (64).
 const MAX_CHUNKS: usize = 64;
 
 /// Graphs with fewer edges are one chunk, summed on the caller's thread whatever the
@@ -36,7 +40,7 @@ pub const PARALLEL_MIN_EDGES: usize = 2 * CHUNK_EDGES;
 const BLOCK: usize = 64;
 
 /// How many chunks a graph of `n` robots and `m` edges is cut into: about one per
-/// [`CHUNK_EDGES`] edges, at most [`MAX_CHUNKS`], and at most `m / n`, so that the
+/// [`CHUNK_EDGES`] edges, at most 64, and at most `m / n`, so that the
 /// chunks' partial sums (N per chunk) never take more memory than the edges themselves.
 pub fn chunk_count(n: usize, m: usize) -> usize {
     (m / CHUNK_EDGES).clamp(1, MAX_CHUNKS).min((m / n.max(1)).max(1))

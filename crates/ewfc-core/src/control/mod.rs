@@ -7,12 +7,12 @@
 //! call the same code. [`Controller`] is the reusable, allocation-free form used in the
 //! simulator's loop; `control` is a thin wrapper around it.
 //!
-//! The edge sum itself is in [`edge_sum`]: its order of summation is fixed by the
+//! The edge sum itself is in the `edge_sum` module: its order of summation is fixed by the
 //! graph, so with [`Controller::set_threads`] the commands are bit for bit the same for
 //! any thread count.
 //!
 //! On graphs that are not complete, robots that share no edge also repel at close range
-//! ([`avoidance`]); on complete graphs the law is exactly the paper's.
+//! (the `avoidance` module); on complete graphs the law is exactly the paper's.
 
 mod avoidance;
 mod edge_sum;
