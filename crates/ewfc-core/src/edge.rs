@@ -184,15 +184,17 @@ pub(crate) fn gains_for_gaps(gaps: [f64; LANES]) -> Option<[f64; LANES]> {
     let mut k = gaps.map(newton_start);
     let mut done = [false; LANES];
     for _ in 0..NEWTON_MAX_STEPS {
+        // Every lane steps, branch-free, so that the lanes fill one vector; a lane that
+        // has converged keeps its value.
+        let mut bad = false;
         for l in 0..LANES {
             let (next, converged) = newton_update(k[l], gaps[l]);
-            if !done[l] {
-                if !(next > 0.0 && next.is_finite()) {
-                    return None;
-                }
-                k[l] = next;
-                done[l] = converged;
-            }
+            bad |= !done[l] & !(next > 0.0 && next.is_finite());
+            k[l] = if done[l] { k[l] } else { next };
+            done[l] |= converged;
+        }
+        if bad {
+            return None;
         }
         if done == [true; LANES] {
             return Some(k);
