@@ -20,11 +20,11 @@ mod edge_sum;
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::formation::Formation;
 use crate::reference::ReferencePath;
-use avoidance::Avoidance;
-pub use avoidance::NON_NEIGHBOUR_REACH;
 use crate::robot::{point_b, RobotParams};
 use crate::trig;
+use avoidance::Avoidance;
 use edge_sum::EdgeSum;
+pub use avoidance::NON_NEIGHBOUR_REACH;
 pub use edge_sum::{chunk_count, CHUNK_EDGES, PARALLEL_MIN_EDGES};
 
 /// Commands for all robots at one instant, with what a user needs to trust them.
@@ -116,10 +116,11 @@ impl Controller {
     }
 
     /// Lets a step use up to `threads` threads (default 1) when the graph has at least
-    /// [`PARALLEL_MIN_EDGES`] edges, one chunk of [`chunk_count`] per thread at most. The
-    /// commands are bit for bit the same for every thread count. A step on several threads spawns them (`std::thread::scope`), which
-    /// pays off only for large graphs; simulations run inside a batch, which already uses
-    /// every core, should keep 1. Fails with [`Error::InvalidInput`] for 0.
+    /// [`PARALLEL_MIN_EDGES`] edges, and at most one thread per chunk ([`chunk_count`]).
+    /// The commands are bit for bit the same for every thread count. A step on several
+    /// threads spawns them (`std::thread::scope`), which pays off only for large graphs;
+    /// simulations run inside a batch, which already uses every core, should keep 1.
+    /// Fails with [`Error::InvalidInput`] for 0.
     pub fn set_threads(&mut self, threads: usize) -> Result<()> {
         if threads == 0 {
             return Err(Error::invalid("threads", "must be >= 1, got 0"));
