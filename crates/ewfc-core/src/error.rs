@@ -61,6 +61,16 @@ pub fn require_finite(field: &str, value: f64) -> Result<f64> {
     }
 }
 
+/// Checks that every value is finite and strictly positive, naming the first bad one
+/// `field[i]`. The name is formatted only on failure: formatting it for every value
+/// would cost more than the check for the M gains or weights of a large formation.
+pub fn require_each_positive(field: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+        Some(i) => require_positive(&format!("{field}[{i}]"), values[i]).map(|_| ()),
+        None => Ok(()),
+    }
+}
+
 /// Checks that `value` is finite and strictly positive, naming `field` otherwise.
 pub fn require_positive(field: &str, value: f64) -> Result<f64> {
     require_finite(field, value)?;
@@ -68,5 +78,19 @@ pub fn require_positive(field: &str, value: f64) -> Result<f64> {
         Ok(value)
     } else {
         Err(Error::invalid(field, format!("must be > 0, got {value}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_positive_names_the_first_bad_value() {
+        assert!(require_each_positive("gains", &[1.0, 2.0, 0.5]).is_ok());
+        let err = |v: &[f64]| require_each_positive("gains", v).unwrap_err().to_string();
+        assert!(err(&[1.0, -2.0, 0.0]).starts_with("gains[1]: must be > 0, got -2"));
+        assert!(err(&[1.0, 1.0, f64::NAN]).starts_with("gains[2]: must be a finite number"));
+        assert!(err(&[f64::INFINITY]).starts_with("gains[0]: must be a finite number"));
     }
 }

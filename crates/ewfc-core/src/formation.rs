@@ -1,7 +1,7 @@
 //! A formation: the drawn biases `h_i`, the graph, the safety distance `δ` and the
 //! inter-robot influence `α_ij` (eq. 12), with the desired distances of eq. (17).
 
-use crate::error::{require_finite, require_positive, Error, Result};
+use crate::error::{require_each_positive, require_finite, require_positive, Error, Result};
 use crate::graph::Graph;
 use nalgebra::Point2;
 
@@ -40,11 +40,7 @@ impl Formation {
                 ))
             }
         };
-        // The field is named only on failure: formatting it for each of M edges would
-        // cost more than the rest of the construction.
-        if let Some(e) = alpha.iter().position(|a| !(a.is_finite() && *a > 0.0)) {
-            require_positive(&format!("formation.alpha[{e}]"), alpha[e])?;
-        }
+        require_each_positive("formation.alpha", &alpha)?;
         let mut desired = Vec::with_capacity(graph.m());
         for (e, &(i, j)) in graph.edges().iter().enumerate() {
             let d = (biases[i] - biases[j]).norm();

@@ -3,7 +3,7 @@
 
 use crate::convert;
 use crate::errors::{input, to_py};
-use ewfc_core::error::require_positive;
+use ewfc_core::error::{require_each_positive, require_positive};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
 use pyo3::prelude::*;
 
@@ -16,10 +16,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 fn positive_all(py: Python<'_>, field: &str, values: &[f64]) -> PyResult<()> {
-    for (i, &v) in values.iter().enumerate() {
-        require_positive(&format!("{field}[{i}]"), v).map_err(|e| to_py(py, e))?;
-    }
-    Ok(())
+    require_each_positive(field, values).map_err(|e| to_py(py, e))
 }
 
 /// d(k) = delta + k acsch(sqrt k) for each gain (all > 0).

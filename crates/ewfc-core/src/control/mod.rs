@@ -17,7 +17,7 @@
 mod avoidance;
 mod edge_sum;
 
-use crate::error::{require_finite, require_positive, Error, Result};
+use crate::error::{require_each_positive, require_finite, Error, Result};
 use crate::formation::Formation;
 use crate::reference::ReferencePath;
 use crate::robot::{point_b, RobotParams};
@@ -90,11 +90,7 @@ impl Controller {
         if u32::try_from(graph.n()).is_err() {
             return Err(Error::invalid("graph.n", format!("at most {} robots, got {}", u32::MAX, graph.n())));
         }
-        for (e, &k) in gains.iter().enumerate() {
-            if !(k.is_finite() && k > 0.0) {
-                require_positive(&format!("gains[{e}]"), k)?;
-            }
-        }
+        require_each_positive("gains", gains)?;
         let n = graph.n();
         Ok(Controller {
             edges: EdgeSum::new(n, graph.edges(), gains, formation.alpha(), formation.delta()),

@@ -41,9 +41,7 @@ pub fn objective(formation: &Formation, k: &[f64]) -> Result<f64> {
     if k.len() != desired.len() {
         return Err(Error::invalid("k", format!("need one gain per edge ({}), got {}", desired.len(), k.len())));
     }
-    for (e, &ke) in k.iter().enumerate() {
-        crate::error::require_positive(&format!("k[{e}]"), ke)?;
-    }
+    crate::error::require_each_positive("k", k)?;
     let errors2: Vec<f64> = desired.iter().zip(k).map(|(&d, &ke)| edge_error2(d, formation.delta(), ke)).collect();
     Ok(mean(&errors2))
 }
