@@ -73,6 +73,11 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (dx * dx + dy * dy).sqrt()
 }
 
+/// The shape error of a step: max |d - d*| over pairs with these distances.
+fn shape_error(distances: impl Iterator<Item = f64>, desired: &[f64]) -> f64 {
+    distances.zip(desired).fold(0.0f64, |worst, (d, &d_star)| worst.max((d - d_star).abs()))
+}
+
 /// Metrics of a simulation run, all computed from every integration step (not only the
 /// recorded ones).
 #[derive(Debug, Clone, PartialEq)]
@@ -217,14 +222,13 @@ impl Monitor {
                 &self.pair_distances
             }
             (None, Watched::Edges(edges, desired)) => {
-                let worst = edges.iter().zip(desired).fold(0.0f64, |w, (&(i, j), &d_star)| w.max((dist(z[i], z[j]) - d_star).abs()));
-                return (worst, None);
+                return (shape_error(edges.iter().map(|&(i, j)| dist(z[i], z[j])), desired), None);
             }
         };
         let desired = match &self.watched {
             Watched::AllPairs(desired) | Watched::Edges(_, desired) => desired,
         };
-        let worst = distances.iter().zip(desired).fold(0.0f64, |w, (&d, &d_star)| w.max((d - d_star).abs()));
+        let worst = shape_error(distances.iter().copied(), desired);
         let closest = matches!(self.watched, Watched::AllPairs(_)).then(|| {
             // The first pair of the smallest distance, as a scan in row order finds it.
             distances.iter().enumerate().fold((f64::INFINITY, 0), |best, (p, &d)| if d < best.0 { (d, p) } else { best })
